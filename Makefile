@@ -1,0 +1,33 @@
+# Everything a fresh machine needs: Debian packages for offscreen MuJoCo, a venv, the package.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test system venv clean
+
+$(BIN)/rlzero: pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q torch==2.13.0
+	$(BIN)/pip install -q -e '.[test]'
+	touch $@
+
+venv: system $(BIN)/rlzero
+
+# libegl1 + mesa give EGL offscreen rendering without a screen; osmesa is the fallback (MUJOCO_GL=osmesa).
+system:
+	@if ! ldconfig -p | grep -q libEGL.so.1 || ! ldconfig -p | grep -q libOSMesa; then \
+		if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+		$$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq \
+			libegl1 libgl1-mesa-dri libosmesa6 >/dev/null; \
+	fi
+
+demo: venv
+	$(BIN)/python -m rlzero.demo --out outputs/demo
+
+test: venv
+	$(BIN)/python -m pytest -x --durations=10
+
+clean:
+	rm -rf $(VENV) outputs

@@ -1,0 +1,67 @@
+"""Render a dataset's frames from its stored physics states, in parallel worker processes.
+
+Physics is cheap and rendering is not (about 125 frames/s per process at 64x64 here), so collection stores
+physics states and frames are filled in afterwards. Each worker owns whole episodes, and each episode is
+one chunk of the frame array, so workers never write the same file; only the parent commits the
+manifest, after a worker reports an episode done. A killed render resumes with the episodes not yet
+committed.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import zlib
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ..envs import make
+from .store import Dataset
+
+
+def render_physics(domain: str, physics: np.ndarray) -> np.ndarray:
+    """Frames (N, 64, 64, 3) for stored physics states of ``domain``."""
+    env = make(domain)
+    frames = np.empty((len(physics), 64, 64, 3), np.uint8)
+    for i, ps in enumerate(physics):
+        env.set_physics_state(ps)
+        frames[i] = env.render()
+    return frames
+
+
+def _render_episode(args: tuple[str, int]) -> tuple[int, int]:
+    root, episode = args
+    ds = Dataset.open(root)
+    frames = render_physics(ds.domain, ds.episode(episode)["physics"])
+    ds.write_frames(episode, frames)
+    return episode, zlib.crc32(frames.tobytes())
+
+
+def render_dataset(root: str | Path, *, workers: int = 2, max_steps: int | None = None, progress: bool = True) -> Dataset:
+    """Render every episode (or those covering the first ``max_steps`` steps) that has no frames yet."""
+    ds = Dataset.open(root)
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    length = ds.manifest.episode_length
+    last = ds.num_episodes if max_steps is None else min(ds.num_episodes, -(-max_steps // length))
+    todo = [e for e in range(last) if str(e) not in ds.manifest.frame_checksums]
+    ds.ensure_frame_array()
+    bar = tqdm(total=last * length, initial=(last - len(todo)) * length, disable=not progress, unit="frame",
+               desc=f"render {ds.domain}")
+    jobs = [(str(ds.root), e) for e in todo]
+    if workers == 1:
+        results = map(_render_episode, jobs)
+        _commit_all(ds, results, bar)
+    else:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            _commit_all(ds, pool.imap_unordered(_render_episode, jobs), bar)
+    bar.close()
+    return ds
+
+
+def _commit_all(ds: Dataset, results, bar: tqdm) -> None:
+    for episode, crc in results:
+        ds.manifest.frame_checksums[str(episode)] = crc
+        ds.commit()
+        bar.update(ds.manifest.episode_length)

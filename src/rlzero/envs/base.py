@@ -1,0 +1,173 @@
+"""One interface over every domain: proprioceptive states in, 64x64 frames out, rewards from physics.
+
+Each domain is a dm_control ``control.Environment`` (the suite's walker, cheetah and quadruped, or our own
+stickman) plus a table of task objects whose ``get_reward(physics)`` reads only the physics. That last
+property is what makes relabelling possible: set a stored physics state, ask any task for its reward.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+FRAME_SIZE = 64
+
+
+@dataclass(frozen=True)
+class DomainSpec:
+    """Static facts about a domain, known without building its physics."""
+
+    name: str
+    state_dim: int
+    action_dim: int
+    tasks: tuple[str, ...]
+    camera_id: int = 0
+    episode_length: int = 1000
+
+
+@dataclass(frozen=True)
+class Step:
+    state: np.ndarray
+    reward: float
+    done: bool
+
+
+def flatten_observation(obs: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Concatenate a dm_control observation dict in its own (ordered) key order."""
+    return np.concatenate([np.asarray(v, dtype=np.float32).ravel() for v in obs.values()])
+
+
+def configure_fast_rendering(physics) -> None:
+    """Shadows and multisampling off: 4x faster offscreen rendering at 64x64 (~125 vs ~30 frames/s, walker).
+
+    Every frame rlzero stores or compares is rendered with these settings, so datasets, held-out rollouts
+    and demo clips stay comparable.
+    """
+    physics.model.vis.quality.shadowsize = 0
+    physics.model.vis.quality.offsamples = 0
+    physics.model.light_castshadow[:] = 0
+
+
+class Env:
+    """A domain with an online task, reset/step on states, rendering and physics get/set.
+
+    ``task`` picks the reward returned by :meth:`step`; :meth:`reward` evaluates any task of the domain on
+    stored physics states.
+    """
+
+    def __init__(
+        self,
+        spec: DomainSpec,
+        environment,
+        reward_tasks: Mapping[str, object],
+        task: str,
+    ) -> None:
+        self.spec = spec
+        self.task = task
+        self._env = environment
+        self._reward_tasks = dict(reward_tasks)
+        self._steps = 0
+        configure_fast_rendering(self.physics)
+
+    @property
+    def physics(self):
+        return self._env.physics
+
+    @property
+    def action_low(self) -> np.ndarray:
+        return self._env.action_spec().minimum.astype(np.float32)
+
+    @property
+    def action_high(self) -> np.ndarray:
+        return self._env.action_spec().maximum.astype(np.float32)
+
+    def reset(self) -> np.ndarray:
+        """Start an episode. Seeding happens once, at construction (``make(..., seed=)``)."""
+        self._steps = 0
+        return flatten_observation(self._env.reset().observation)
+
+    def step(self, action: np.ndarray) -> Step:
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (self.spec.action_dim,):
+            raise ValueError(
+                f"{self.spec.name}: action must have shape ({self.spec.action_dim},), got {action.shape}"
+            )
+        ts = self._env.step(np.clip(action, self.action_low, self.action_high))
+        self._steps += 1
+        done = ts.last() or self._steps >= self.spec.episode_length
+        return Step(flatten_observation(ts.observation), float(ts.reward or 0.0), bool(done))
+
+    def observe(self) -> np.ndarray:
+        """The proprioceptive state of the current physics (after :meth:`set_physics_state`, too)."""
+        return flatten_observation(self._env.task.get_observation(self.physics))
+
+    def render(self, size: int = FRAME_SIZE) -> np.ndarray:
+        return self.physics.render(size, size, camera_id=self.spec.camera_id)
+
+    def physics_state(self) -> np.ndarray:
+        return np.asarray(self.physics.get_state(), dtype=np.float64).copy()
+
+    def set_physics_state(self, state: np.ndarray) -> None:
+        state = np.asarray(state, dtype=np.float64)
+        expected = self.physics.get_state().shape
+        if state.shape != expected:
+            raise ValueError(f"{self.spec.name}: physics state must have shape {expected}, got {state.shape}")
+        with self.physics.reset_context():
+            self.physics.set_state(state)
+
+    def reward(self, task: str, physics_states: np.ndarray) -> np.ndarray:
+        """Rewards of ``task`` on stored physics states (relabelling). Restores the current state after."""
+        if task not in self._reward_tasks:
+            raise ValueError(f"unknown task {task!r} for {self.spec.name}; known: {', '.join(self.spec.tasks)}")
+        scorer = self._reward_tasks[task]
+        saved = self.physics_state()
+        out = np.empty(len(physics_states), dtype=np.float32)
+        try:
+            for i, ps in enumerate(np.asarray(physics_states, dtype=np.float64)):
+                self.set_physics_state(ps)
+                out[i] = scorer.get_reward(self.physics)
+        finally:
+            self.set_physics_state(saved)
+        return out
+
+    def observe_physics(self, physics_states: np.ndarray) -> np.ndarray:
+        """Proprioceptive states for stored physics states. Restores the current state after."""
+        saved = self.physics_state()
+        out = np.empty((len(physics_states), self.spec.state_dim), dtype=np.float32)
+        try:
+            for i, ps in enumerate(np.asarray(physics_states, dtype=np.float64)):
+                self.set_physics_state(ps)
+                out[i] = self.observe()
+        finally:
+            self.set_physics_state(saved)
+        return out
+
+
+
+
+@dataclass(frozen=True)
+class Domain:
+    """How to build a domain: its physics, its tasks, and the control loop's timing."""
+
+    spec: DomainSpec
+    make_physics: Callable[[], object]
+    make_tasks: Callable[..., Mapping[str, object]]
+    time_limit: float
+    control_timestep: float | None
+
+    def make(self, task: str | None = None, seed: int | None = None) -> Env:
+        from dm_control.rl import control
+
+        task = task or self.spec.tasks[0]
+        if task not in self.spec.tasks:
+            raise ValueError(f"unknown task {task!r} for {self.spec.name}; known: {', '.join(self.spec.tasks)}")
+        rng = np.random.RandomState(seed)
+        online = self.make_tasks(random=rng)[task]
+        kwargs = {} if self.control_timestep is None else {"control_timestep": self.control_timestep}
+        environment = control.Environment(self.make_physics(), online, time_limit=self.time_limit, **kwargs)
+        return Env(self.spec, environment, self.make_tasks(random=None), task)

@@ -1,0 +1,181 @@
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rlzero.data.collect import collect
+from rlzero.data.exorl import export_exorl, import_exorl
+from rlzero.data.render import render_dataset
+from rlzero.data.store import Dataset, DatasetError
+from rlzero.envs import make
+
+SHORT = 3000  # three 1000-step episodes
+
+
+@pytest.fixture(scope="module")
+def walker_ds(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("data") / "walker"
+    collect("walker", "random", SHORT, root, seed=0, progress=False)
+    return root
+
+
+def test_write_read_and_contents(walker_ds):
+    ds = Dataset.open(walker_ds)
+    assert ds.num_steps == SHORT and ds.num_episodes == 3
+    data = ds.load(keys=("state", "action", "next_state", "physics", "episode"))
+    assert data["state"].shape == (SHORT, 24) and data["action"].shape == (SHORT, 6)
+    np.testing.assert_array_equal(data["episode"], np.repeat(np.arange(3), 1000))
+    # next_state of step t is state of step t+1 inside an episode
+    np.testing.assert_array_equal(data["next_state"][:999], data["state"][1:1000])
+    # the stored physics reproduces the stored state
+    env = make("walker")
+    np.testing.assert_allclose(env.observe_physics(data["physics"][:50]), data["state"][:50], atol=1e-5)
+    ep = ds.episode(1)
+    np.testing.assert_allclose(env.observe_physics(ep["final_physics"][None])[0], ep["next_state"][-1], atol=1e-5)
+
+
+def test_collection_is_reproducible_and_extends(tmp_path, walker_ds):
+    collect("walker", "random", 2000, tmp_path / "a", seed=0, progress=False)
+    a = Dataset.open(tmp_path / "a").load()
+    b = Dataset.open(walker_ds).load()
+    np.testing.assert_array_equal(a["state"], b["state"][:2000])
+    collect("walker", "random", 3000, tmp_path / "a", seed=0, progress=False)
+    np.testing.assert_array_equal(Dataset.open(tmp_path / "a").load()["state"], b["state"])
+
+
+def _run_cli(*args: str, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "rlzero.cli", *args], capture_output=True, text=True, **kw)
+
+
+def _wait_for_episodes(root: Path, n: int, proc: subprocess.Popen, timeout: float = 120) -> None:
+    start = time.time()
+    while time.time() - start < timeout:
+        try:
+            if json.loads((root / "manifest.json").read_text())["num_episodes"] >= n:
+                return
+        except (FileNotFoundError, json.JSONDecodeError):
+            pass
+        assert proc.poll() is None, proc.stderr.read() if proc.stderr else "collector exited"
+        time.sleep(0.05)
+    raise TimeoutError("collector too slow")
+
+
+@pytest.mark.parametrize("explorer", ["random", "rnd"])
+def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path, walker_ds, explorer):
+    root = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "rlzero.cli", "collect", "--domain", "walker", "--steps", str(SHORT),
+           "--out", str(root), "--explorer", explorer, "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    _wait_for_episodes(root, 1, proc)
+    time.sleep(0.3)  # land the kill somewhere inside episode 1
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    committed = Dataset.open(root).num_episodes
+    assert 1 <= committed < 3
+    result = _run_cli(*cmd[3:])
+    assert result.returncode == 0, result.stderr
+    data = Dataset.open(root).load(keys=("state", "episode"))
+    np.testing.assert_array_equal(data["episode"], np.repeat(np.arange(3), 1000))
+    if explorer == "random":  # the random explorer is fully seeded: the resumed run equals an uninterrupted one
+        np.testing.assert_array_equal(data["state"], Dataset.open(walker_ds).load()["state"])
+
+
+def test_truncated_and_corrupted_files_are_named(tmp_path, walker_ds):
+    import shutil
+
+    root = tmp_path / "broken"
+    shutil.copytree(walker_ds, root)
+    chunk = root / "arrays.zarr" / "state" / "c" / "1" / "0"
+    chunk.write_bytes(chunk.read_bytes()[:-20])
+    with pytest.raises(DatasetError, match=r"chunk file .*state/c/1/0 is unreadable"):
+        Dataset.open(root).load()
+
+    shutil.rmtree(root)
+    shutil.copytree(walker_ds, root)
+    chunk = root / "arrays.zarr" / "action" / "c" / "2" / "0"
+    chunk.unlink()
+    with pytest.raises(DatasetError, match=r"action/c/2/0 of episode 2 is missing"):
+        Dataset.open(root)
+
+    shutil.rmtree(root)
+    shutil.copytree(walker_ds, root)
+    ds = Dataset.open(root)
+    ds.read("physics", 0, 1)
+    arr = ds._group["physics"]
+    arr[1500] = arr[1500] + 1.0  # a well-formed chunk with different content
+    with pytest.raises(DatasetError, match="episode 1 .* corrupted: checksum mismatch"):
+        Dataset.open(root).load()
+
+    (root / "manifest.json").write_text("{not json")
+    with pytest.raises(DatasetError, match="manifest.json is corrupted"):
+        Dataset.open(root)
+    with pytest.raises(DatasetError, match="manifest.json is missing"):
+        Dataset.open(tmp_path)
+
+
+def test_existing_output_of_another_domain_is_refused(walker_ds):
+    with pytest.raises(DatasetError, match="already holds a walker dataset"):
+        collect("cheetah", "random", 1000, walker_ds, progress=False)
+
+
+def test_render_is_parallel_resumable_and_matches_live_frames(tmp_path, walker_ds):
+    import shutil
+
+    root = tmp_path / "r"
+    shutil.copytree(walker_ds, root)
+    render_dataset(root, workers=1, max_steps=1000, progress=False)
+    assert Dataset.open(root).rendered_episodes == [0]
+    render_dataset(root, workers=2, progress=False)
+    ds = Dataset.open(root)
+    assert ds.rendered_episodes == [0, 1, 2]
+    frames = ds.frames(990, 1010)
+    env = make("walker")
+    physics = ds.load(keys=("physics",))["physics"]
+    for i in (0, 10, 19):
+        env.set_physics_state(physics[990 + i])
+        np.testing.assert_array_equal(frames[i], env.render())
+    fresh = Dataset.open(walker_ds)
+    with pytest.raises(DatasetError, match="have no frames; run `rlzero render"):
+        fresh.frames(0, 10)
+
+
+def test_exorl_round_trip(tmp_path, walker_ds):
+    files = export_exorl(walker_ds, tmp_path / "exorl", task="walk", progress=False)
+    assert len(files) == 3
+    with np.load(files[0], allow_pickle=False) as f:
+        assert set(f.files) == {"observation", "action", "reward", "discount", "physics"}
+        assert f["observation"].shape == (1001, 24) and f["action"].shape == (1001, 6)
+        np.testing.assert_array_equal(f["action"][0], 0)
+        env = make("walker")
+        np.testing.assert_allclose(f["reward"][1:, 0], env.reward("walk", f["physics"][1:]), atol=1e-6)
+    back = import_exorl(tmp_path / "exorl", tmp_path / "back", domain="walker", progress=False)
+    a, b = Dataset.open(walker_ds), back
+    for key, va in a.load(keys=("state", "action", "next_state", "physics")).items():
+        np.testing.assert_array_equal(va, b.load(keys=(key,))[key], err_msg=key)
+    np.testing.assert_array_equal(a.episode(2)["final_physics"], b.episode(2)["final_physics"])
+    with pytest.raises(DatasetError, match="do not match cheetah"):
+        import_exorl(tmp_path / "exorl", tmp_path / "wrong", domain="cheetah", progress=False)
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "0.npz").write_bytes(b"garbage")
+    with pytest.raises(DatasetError, match="0.npz is not a readable .npz"):
+        import_exorl(tmp_path / "bad", tmp_path / "bad_out", domain="walker", progress=False)
+
+
+def test_cli_errors_on_bad_arguments(tmp_path, walker_ds):
+    r = _run_cli("collect", "--domain", "humanoidx", "--steps", "10", "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and "unknown domain 'humanoidx'" in r.stderr
+    r = _run_cli("collect", "--domain", "walker", "--steps", "-5", "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and "--steps must be positive" in r.stderr
+    r = _run_cli("collect", "--domain", "cheetah", "--steps", "1000", "--out", str(walker_ds))
+    assert r.returncode == 2 and "already holds a walker dataset" in r.stderr
+    r = _run_cli("collect", "--domain", "walker", "--steps", "10", "--out", str(tmp_path / "y"), "--explorer", "ppo")
+    assert r.returncode == 2 and "unknown explorer 'ppo'" in r.stderr
+    r = _run_cli("info", str(tmp_path))
+    assert r.returncode == 2 and "manifest.json is missing" in r.stderr
+    assert not (tmp_path / "x").exists()
