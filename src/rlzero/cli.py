@@ -129,5 +129,143 @@ def import_exorl(
     typer.echo(f"{out}: {ds.num_steps} transitions in {ds.num_episodes} episodes")
 
 
+@app.command()
+def train(
+    domain: str = typer.Option(...),
+    dataset: Path = typer.Option(..., help="reward-free dataset of the same domain"),
+    preset: str = typer.Option("cpu", help="cpu (sized for 2 cores) or paper (the paper's values)"),
+    out: Path = typer.Option(None, help="run folder (default runs/<domain>-<preset>); rerun to resume"),
+    steps: int = typer.Option(None, help="gradient steps (default: the preset's)"),
+    eval_every: int = typer.Option(10_000, help="zero-shot evaluation every N steps (0: never)"),
+    eval_episodes: int = typer.Option(2),
+    bf16: bool = typer.Option(None, "--bf16/--fp32", help="bf16 autocast (default: the preset's)"),
+    overrides: list[str] = typer.Option([], "--set", help="override a preset field, e.g. --set f_hidden=512"),
+    seed: int = typer.Option(0),
+    publish: bool = typer.Option(False, help="copy the final model into artifacts/<domain>/bfm"),
+    quiet: bool = typer.Option(False),
+) -> None:
+    """Train a Forward-Backward model on a reward-free dataset (checkpoints, resumes after a kill)."""
+    import shutil
+
+    import torch
+
+    from .artifacts import bfm_dir
+    from .bfm import preset as make_preset
+    from .bfm.trainer import Transitions
+    from .bfm.trainer import train as run
+    from .data.store import Dataset, DatasetError
+    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
+
+    _check_domain(domain)
+    torch.set_num_threads(2)
+    try:
+        ds = Dataset.open(dataset)
+    except DatasetError as exc:
+        _fail(str(exc))
+    if ds.domain != domain:
+        _fail(f"{dataset} holds {ds.domain} data, not {domain}")
+    out = out or Path("runs") / f"{domain}-{preset}"
+    fields = _parse_overrides(overrides)
+    if bf16 is not None:
+        fields["bf16"] = bf16
+    try:
+        config = make_preset(preset, ds.manifest.state_dim, ds.manifest.action_dim, **fields)
+    except (ValueError, TypeError) as exc:
+        _fail(str(exc))
+    data = ds.load(keys=("state", "action", "next_state"))
+    out.mkdir(parents=True, exist_ok=True)
+    inference_path = out / INFERENCE_FILE
+    if not inference_path.exists():
+        InferenceData.from_dataset(ds).save(inference_path)
+    inference = InferenceData.load(inference_path)
+
+    def evaluate(model, step: int) -> dict[str, float]:
+        return {t: zero_shot(model, inference, t, episodes=eval_episodes, seed=10_000).mean
+                for t in inference.rewards}
+
+    model = run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
+                seed=seed, steps=steps, progress=not quiet, eval_fn=evaluate if eval_every else None,
+                eval_every=eval_every or None)
+    if publish:
+        target = bfm_dir(domain)
+        model.save(target)
+        shutil.copy(inference_path, target / INFERENCE_FILE)
+        for name in ("log.csv", "eval.csv"):
+            if (out / name).exists():
+                shutil.copy(out / name, target / f"train_{name}")
+        typer.echo(f"published {target}")
+    typer.echo(f"model in {out / 'model'}")
+
+
+def _parse_overrides(items: list[str]) -> dict[str, object]:
+    """``key=value`` pairs typed after the FBConfig field they name."""
+    import dataclasses
+
+    from .bfm import FBConfig
+
+    types = {f.name: f.type for f in dataclasses.fields(FBConfig)}
+    out: dict[str, object] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or key not in types:
+            _fail(f"--set {item!r}: expected key=value with key one of {', '.join(sorted(types))}")
+        kind = types[key]
+        try:
+            out[key] = (value.lower() in ("1", "true", "yes")) if kind in (bool, "bool") else (
+                float(value) if kind in (float, "float") else int(value))
+        except ValueError:
+            _fail(f"--set {item!r}: {value!r} is not a valid {kind}")
+    return out
+
+
+@app.command("eval")
+def evaluate(
+    domain: str = typer.Option(...),
+    task: str = typer.Option(..., help="task whose reward is inferred zero-shot and scored"),
+    episodes: int = typer.Option(10),
+    model: Path = typer.Option(None, help="FB model folder (default: the committed artifacts/<domain>/bfm)"),
+    seed: int = typer.Option(0),
+    as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+) -> None:
+    """Zero-shot reward inference for a task, rolled out and scored with its ground-truth reward."""
+    import time
+
+    from .artifacts import bfm_dir, missing_bfm_message
+    from .bfm import CheckpointError, FBModel
+    from .envs import get_domain
+    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
+
+    _check_domain(domain)
+    if task not in get_domain(domain).spec.tasks:
+        _fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
+    if episodes <= 0:
+        _fail(f"--episodes must be positive, got {episodes}")
+    folder = model or bfm_dir(domain)
+    if model is None and not (folder / "config.json").exists():
+        _fail(missing_bfm_message(domain))
+    try:
+        fb = FBModel.load(folder, expected_domain=domain)
+        inference = InferenceData.load(folder / INFERENCE_FILE if model is None else _inference_beside(folder))
+    except CheckpointError as exc:
+        _fail(str(exc))
+    start = time.perf_counter()
+    result = zero_shot(fb, inference, task, episodes=episodes, seed=seed)
+    summary = {"domain": domain, "task": task, "episodes": episodes, "return_mean": result.mean,
+               "return_std": result.std, "returns": result.returns.tolist(), "model": str(folder),
+               "seconds": time.perf_counter() - start}
+    if as_json:
+        typer.echo(json.dumps(summary))
+    else:
+        typer.echo(f"{domain}/{task}: return {result.mean:.1f} +- {result.std:.1f} over {episodes} episodes")
+
+
+def _inference_beside(model_dir: Path) -> Path:
+    """A run folder keeps inference.safetensors next to model/; a published folder keeps it inside."""
+    from .evaluate.zero_shot import INFERENCE_FILE
+
+    inside = model_dir / INFERENCE_FILE
+    return inside if inside.exists() else model_dir.parent / INFERENCE_FILE
+
+
 if __name__ == "__main__":
     app()

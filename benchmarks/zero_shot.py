@@ -1,0 +1,81 @@
+"""Zero-shot returns of the committed FB models: reward inference from relabelled data, ground-truth score.
+
+Usage: python benchmarks/zero_shot.py [--domains walker stickman ...] [--episodes 10]
+
+For every task of every domain with a model in artifacts/<domain>/bfm: z = normalise(E[r(s) B(s)]) over the
+shipped relabelled subsample, pi_z rolled out for ``--episodes`` seeded episodes, mean +- std of the true
+return. The floors are those of the BFM issue. Writes benchmarks/results/zero_shot.json and .md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from rlzero.artifacts import bfm_dir  # noqa: E402
+from rlzero.bfm import FBModel  # noqa: E402
+from rlzero.envs import DOMAINS, get_domain  # noqa: E402
+from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+FLOORS = {
+    ("walker", "stand"): 600, ("walker", "walk"): 300, ("walker", "run"): 150, ("cheetah", "run"): 200,
+    ("quadruped", "stand"): 500, ("quadruped", "walk"): 300, ("stickman", "stand"): 400,
+}
+
+
+def train_facts(folder: Path) -> dict[str, float]:
+    """Gradient steps and wall time from the published training log, when there is one."""
+    log = folder / "train_log.csv"
+    if not log.exists():
+        return {}
+    rows = [line.split(",") for line in log.read_text().splitlines()]
+    head = rows[0]
+    steps = [int(float(r[head.index("step")])) for r in rows[1:]]
+    rates = [float(r[head.index("steps_per_s")]) for r in rows[1:]]
+    seconds = sum((b - a) / rate for a, b, rate in zip([0, *steps[:-1]], steps, rates))
+    return {"gradient_steps": steps[-1], "train_minutes": seconds / 60}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--domains", nargs="+", default=list(DOMAINS))
+    parser.add_argument("--episodes", type=int, default=10)
+    args = parser.parse_args()
+    results = {}
+    for domain in args.domains:
+        folder = bfm_dir(domain)
+        if not (folder / "config.json").exists():
+            print(f"{domain}: no model at {folder}, skipped")
+            continue
+        model = FBModel.load(folder, expected_domain=domain)
+        data = InferenceData.load(folder / INFERENCE_FILE)
+        results[domain] = {"train": train_facts(folder), "tasks": {}}
+        for task in get_domain(domain).spec.tasks:
+            start = time.perf_counter()
+            r = zero_shot(model, data, task, episodes=args.episodes, seed=0)
+            results[domain]["tasks"][task] = {"mean": r.mean, "std": r.std, "floor": FLOORS.get((domain, task)),
+                                              "seconds": time.perf_counter() - start}
+            print(domain, task, f"{r.mean:.1f} +- {r.std:.1f}")
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "zero_shot.json").write_text(json.dumps({"episodes": args.episodes, "results": results}, indent=2))
+    lines = ["# Zero-shot returns of the committed FB models (reward inference, ground-truth return)", "",
+             f"`python benchmarks/zero_shot.py --episodes {args.episodes}`; mean +- std over {args.episodes} episodes.",
+             "", "| domain | task | return | floor | met | gradient steps |", "|---|---|---|---|---|---|"]
+    for domain, d in results.items():
+        for task, r in d["tasks"].items():
+            floor = r["floor"]
+            met = "" if floor is None else ("yes" if r["mean"] >= floor else "**no**")
+            lines.append(f"| {domain} | {task} | {r['mean']:.1f} +- {r['std']:.1f} | {floor or ''} | {met} | "
+                         f"{d['train'].get('gradient_steps', '')} |")
+    (RESULTS / "zero_shot.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,29 @@
+"""Where the committed, trained artefacts of each domain live (BFM, frame index, demo clips).
+
+``artifacts/<domain>/`` at the repository root, or under ``$RLZERO_ARTIFACTS`` when set. Every loader
+names the command that makes a missing artefact.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+REPO_ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
+
+
+def artifacts_root() -> Path:
+    return Path(os.environ.get("RLZERO_ARTIFACTS", REPO_ARTIFACTS))
+
+
+def bfm_dir(domain: str) -> Path:
+    """The committed FB model of ``domain``: config.json, model.safetensors, inference.safetensors."""
+    return artifacts_root() / domain / "bfm"
+
+
+def missing_bfm_message(domain: str) -> str:
+    return (
+        f"no trained FB model for {domain} at {bfm_dir(domain)}; train one with "
+        f"`rlzero collect --domain {domain} --steps 1000000 --out data/{domain}-rnd` then "
+        f"`rlzero train --domain {domain} --dataset data/{domain}-rnd --preset cpu --publish`"
+    )

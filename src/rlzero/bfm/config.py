@@ -1,0 +1,105 @@
+"""FB hyperparameters as one flat dataclass, with the paper's settings and a CPU-sized preset.
+
+The model's ``config.json`` is this dataclass (plus the domain), so a checkpoint says exactly how to
+rebuild its networks without importing the training code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass
+class FBConfig:
+    """Everything needed to build and train an FB agent.
+
+    Layer counts are hidden layers along one input-to-output path. F and the actor start with two
+    embeddings (of (s, a) and (s, z) for F; of (s, z) and s for the actor), each ``Linear -> LayerNorm
+    -> tanh -> Linear -> ReLU`` to half width, concatenated back to full width; the remaining
+    ``layers - 2`` hidden layers are ``Linear -> ReLU``. B is ``Linear -> LayerNorm -> tanh`` followed by
+    ``b_layers - 1`` ``Linear -> ReLU`` layers.
+
+    Pessimism ``k`` combines the F heads as ``mean - k * |Q1 - Q2|`` (for two heads ``k = 0.5`` is the
+    minimum, ``k = 0`` the mean), for the FB target (``fb_pessimism``) and the actor (``actor_pessimism``).
+    """
+
+    obs_dim: int
+    action_dim: int
+    z_dim: int = 128
+    f_hidden: int = 1024
+    f_layers: int = 3
+    num_f_heads: int = 2
+    b_hidden: int = 256
+    b_layers: int = 2
+    actor_hidden: int = 1024
+    actor_layers: int = 3
+    batch_size: int = 1024
+    discount: float = 0.98
+    lr_f_b: float = 3e-4
+    lr_actor: float = 3e-4
+    target_momentum: float = 0.99
+    actor_noise_std: float = 0.2
+    actor_noise_clip: float = 0.3
+    ortho_coef: float = 1.0
+    z_from_b_ratio: float = 0.5
+    num_steps: int = 2_000_000
+    bf16: bool = False
+    fb_pessimism: float = 0.5
+    actor_pessimism: float = 0.5
+    obs_norm: bool = False
+
+    def __post_init__(self) -> None:
+        if self.obs_dim <= 0 or self.action_dim <= 0 or self.z_dim <= 0:
+            raise ValueError(f"obs_dim, action_dim and z_dim must be positive, got {self}")
+        if self.f_layers < 2 or self.actor_layers < 2 or self.b_layers < 1:
+            raise ValueError("f_layers and actor_layers must be >= 2 (the embeddings), b_layers >= 1")
+        if self.f_hidden % 2 or self.actor_hidden % 2:
+            raise ValueError("f_hidden and actor_hidden must be even (two half-width embeddings)")
+        if self.num_f_heads < 1:
+            raise ValueError("num_f_heads must be >= 1")
+        if not 0.0 <= self.z_from_b_ratio <= 1.0:
+            raise ValueError("z_from_b_ratio must lie in [0, 1]")
+        if not 0.0 <= self.target_momentum <= 1.0:
+            raise ValueError("target_momentum must lie in [0, 1]")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> FBConfig:
+        """Build from a dict, rejecting unknown keys so a typo or a newer format fails loudly."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise ValueError(f"unknown FBConfig fields: {sorted(unknown)}")
+        return cls(**d)
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    # Table "Hyperparameters for zero-shot RL with FB" of the paper (runs at ~2 steps/s on 2 CPU cores).
+    "paper": {},
+    # Sized for 2 CPU cores: 150k steps is ~1 h at the 40 steps/s aimed for on 2 free cores (measure with
+    # benchmarks/bench_fb_throughput.py; batch_size=256 roughly doubles the rate).
+    "cpu": dict(
+        z_dim=50,
+        f_hidden=256,
+        f_layers=3,
+        b_hidden=256,
+        b_layers=2,
+        actor_hidden=256,
+        actor_layers=3,
+        batch_size=512,
+        num_steps=150_000,
+        obs_norm=True,
+    ),
+}
+
+
+def preset(name: str, obs_dim: int, action_dim: int, **overrides: Any) -> FBConfig:
+    """A named preset for the given dimensions, with any field overridden by keyword."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown FB preset {name!r}; choose one of {sorted(PRESETS)}")
+    fields = {**PRESETS[name], **overrides}
+    return FBConfig(obs_dim=obs_dim, action_dim=action_dim, **fields)

@@ -1,0 +1,194 @@
+"""The FB training loop: uniform replay sampling, CSV logs, resumable checkpoints, the final model.
+
+Resuming is exact: the checkpoint holds networks, targets, Adam state, both RNG states and the step,
+and log/eval rows written after the last checkpoint (by a run that was killed) are dropped on resume,
+so the CSV files read as one uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from rlzero.bfm.agent import FBAgent
+from rlzero.bfm.config import FBConfig
+from rlzero.bfm.model import FBModel
+
+CHECKPOINT_FILE = "checkpoint.pt"
+LOG_FILE = "log.csv"
+EVAL_FILE = "eval.csv"
+MODEL_DIR = "model"
+
+EvalFn = Callable[[FBModel, int], dict[str, float]]
+
+
+@dataclass
+class Transitions:
+    """Reward-free transitions (s, a, s') as float32 arrays with a shared first dimension."""
+
+    state: np.ndarray
+    action: np.ndarray
+    next_state: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.state = np.ascontiguousarray(self.state, dtype=np.float32)
+        self.action = np.ascontiguousarray(self.action, dtype=np.float32)
+        self.next_state = np.ascontiguousarray(self.next_state, dtype=np.float32)
+        n = self.state.shape[0]
+        if self.action.shape[0] != n or self.next_state.shape[0] != n:
+            raise ValueError(
+                f"state, action and next_state lengths differ: {n}, {self.action.shape[0]}, {self.next_state.shape[0]}"
+            )
+        if self.state.shape != self.next_state.shape:
+            raise ValueError(f"state {self.state.shape} and next_state {self.next_state.shape} shapes differ")
+
+    def __len__(self) -> int:
+        return self.state.shape[0]
+
+
+class UniformSampler:
+    """Uniform minibatches with replacement; the tensors share memory with the numpy arrays (no copy)."""
+
+    def __init__(self, transitions: Transitions, batch_size: int, seed: int = 0) -> None:
+        if len(transitions) == 0:
+            raise ValueError("no transitions to sample from")
+        self.tensors = {
+            "state": torch.from_numpy(transitions.state),
+            "action": torch.from_numpy(transitions.action),
+            "next_state": torch.from_numpy(transitions.next_state),
+        }
+        self.n = len(transitions)
+        self.batch_size = batch_size
+        self.generator = torch.Generator().manual_seed(seed)
+
+    def sample(self) -> dict[str, torch.Tensor]:
+        idx = torch.randint(self.n, (self.batch_size,), generator=self.generator)
+        return {k: v.index_select(0, idx) for k, v in self.tensors.items()}
+
+
+def _truncate_csv(path: Path, max_step: int) -> None:
+    """Drop rows logged after ``max_step`` (work a killed run did past its last checkpoint)."""
+    if not path.exists():
+        return
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= max_step]
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as f:
+        csv.writer(f).writerows(kept)
+    os.replace(tmp, path)
+
+
+def _append_csv(path: Path, row: dict[str, float | int]) -> None:
+    """Append a row; the header comes from the first row written (and new columns are not allowed)."""
+    new = not path.exists() or path.stat().st_size == 0
+    with path.open("a", newline="") as f:
+        writer = csv.writer(f)
+        if new:
+            writer.writerow(list(row))
+        writer.writerow(list(row.values()))
+
+
+def _save_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, step: int, domain: str) -> None:
+    state = {
+        "step": step,
+        "domain": domain,
+        "config": json.dumps(agent.cfg.to_dict(), sort_keys=True),
+        "agent": agent.state_dict(),
+        "sampler_generator": sampler.generator.get_state(),
+    }
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(state, tmp)
+    os.replace(tmp, path)
+
+
+def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain: str) -> int:
+    state = torch.load(path, weights_only=True)
+    saved_cfg = json.loads(state["config"])
+    if saved_cfg != agent.cfg.to_dict():
+        diff = {k: (saved_cfg.get(k), v) for k, v in agent.cfg.to_dict().items() if saved_cfg.get(k) != v}
+        raise ValueError(f"{path}: checkpoint was trained with a different config (saved, now): {diff}")
+    if state["domain"] != domain:
+        raise ValueError(f"{path}: checkpoint is for domain {state['domain']!r}, not {domain!r}")
+    agent.load_state_dict(state["agent"])
+    sampler.generator.set_state(state["sampler_generator"])
+    return int(state["step"])
+
+
+def train(
+    config: FBConfig,
+    transitions: Transitions,
+    out_dir: str | os.PathLike,
+    *,
+    domain: str,
+    seed: int = 0,
+    steps: int | None = None,
+    checkpoint_every: int = 10_000,
+    log_every: int = 1_000,
+    progress: bool = True,
+    eval_fn: EvalFn | None = None,
+    eval_every: int | None = None,
+) -> FBModel:
+    """Train (or resume training) an FB agent up to ``steps`` gradient steps; return the final model.
+
+    Writes ``log.csv`` (mean losses per ``log_every`` steps), ``eval.csv`` (``eval_fn`` results every
+    ``eval_every`` steps), ``checkpoint.pt`` (every ``checkpoint_every`` steps and at the end) and the
+    inference model in ``model/``. Rerunning with the same arguments after a crash continues from the
+    last checkpoint; rerunning a finished run only rewrites ``model/``.
+    """
+    if transitions.state.shape[1] != config.obs_dim or transitions.action.shape[1] != config.action_dim:
+        raise ValueError(
+            f"transitions have obs/action dims {transitions.state.shape[1]}/{transitions.action.shape[1]}, "
+            f"config expects {config.obs_dim}/{config.action_dim}"
+        )
+    total = config.num_steps if steps is None else steps
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt = out / CHECKPOINT_FILE
+    agent = FBAgent(config, domain=domain, seed=seed)
+    sampler = UniformSampler(transitions, config.batch_size, seed=seed)
+    if ckpt.exists():
+        start = _load_checkpoint(ckpt, agent, sampler, domain)
+    else:
+        start = 0
+        if config.obs_norm:
+            agent.fit_normalizer(sampler.tensors["state"])
+    _truncate_csv(out / LOG_FILE, start)
+    _truncate_csv(out / EVAL_FILE, start)
+
+    sums: dict[str, float] = {}
+    count = 0
+    t_last = time.perf_counter()
+    bar = tqdm(total=total, initial=start, disable=not progress, desc="FB", unit="step", dynamic_ncols=True)
+    for step in range(start + 1, total + 1):
+        metrics = agent.update(sampler.sample())
+        for k, v in metrics.items():
+            sums[k] = sums.get(k, 0.0) + v
+        count += 1
+        bar.update(1)
+        if step % log_every == 0 or step == total:
+            now = time.perf_counter()
+            row = {"step": step, "steps_per_s": count / max(now - t_last, 1e-9)}
+            row.update({k: v / count for k, v in sums.items()})
+            _append_csv(out / LOG_FILE, row)
+            bar.set_postfix(fb=f"{row['fb_loss']:.3g}", q=f"{row['q']:.3g}")
+            sums, count, t_last = {}, 0, now
+        if eval_fn is not None and eval_every and (step % eval_every == 0 or step == total):
+            _append_csv(out / EVAL_FILE, {"step": step, **eval_fn(agent.to_model(), step)})
+        if step % checkpoint_every == 0 or step == total:
+            _save_checkpoint(ckpt, agent, sampler, step, domain)
+    bar.close()
+    model = agent.to_model()
+    model.save(out / MODEL_DIR)
+    return model

@@ -1,0 +1,1 @@
+"""Evaluation: rollouts with ground-truth returns, zero-shot reward inference, benchmarks' building blocks."""

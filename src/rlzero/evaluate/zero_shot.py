@@ -1,0 +1,66 @@
+"""Zero-shot reward inference on ground-truth DMC rewards: the check that the BFM really behaves.
+
+z_r = normalise(E_data[r(s) B(s)]) over a subsample of the training data relabelled for the task, then
+pi_z is rolled out and scored with the same task's true reward. The subsample (states and every task's
+rewards) ships beside a trained model, so evaluation works without the dataset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from safetensors.numpy import load_file, save_file
+
+from ..bfm import CheckpointError, FBModel
+from ..data import Dataset
+from ..envs import make
+from .rollout import Rollouts, rollout
+
+INFERENCE_FILE = "inference.safetensors"
+
+
+@dataclass
+class InferenceData:
+    """States sampled from the training data with every task's reward on them."""
+
+    states: np.ndarray
+    rewards: dict[str, np.ndarray]
+
+    @classmethod
+    def from_dataset(cls, dataset: Dataset, samples: int = 20_000, seed: int = 0) -> InferenceData:
+        """Sample ``next_state``s (the states B is trained on) and relabel them for every task."""
+        data = dataset.load(keys=("next_state", "physics"))
+        n = len(data["next_state"])
+        idx = np.sort(np.random.default_rng(seed).choice(n, min(samples, n), replace=False))
+        # physics is stored for `state`; the physics of next_state t is that of state t+1 within an episode
+        length = dataset.manifest.episode_length
+        keep = idx[(idx % length) != length - 1]
+        env = make(dataset.domain)
+        physics = data["physics"][keep + 1]
+        rewards = {t: env.reward(t, physics) for t in env.spec.tasks}
+        return cls(data["next_state"][keep].astype(np.float32), rewards)
+
+    def save(self, path: Path) -> None:
+        tmp = path.with_name(f".{path.name}.tmp")
+        save_file({"states": self.states, **{f"reward/{t}": r for t, r in self.rewards.items()}}, str(tmp))
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: Path) -> InferenceData:
+        if not path.is_file():
+            raise CheckpointError(f"{path}: missing (it is written by `rlzero train` beside the model)")
+        try:
+            tensors = load_file(str(path))
+        except Exception as exc:  # safetensors raises its own error types for damaged files
+            raise CheckpointError(f"{path}: unreadable or truncated safetensors file: {exc}") from exc
+        rewards = {k.split("/", 1)[1]: v for k, v in tensors.items() if k.startswith("reward/")}
+        return cls(tensors["states"], rewards)
+
+
+def zero_shot(model: FBModel, data: InferenceData, task: str, *, episodes: int = 10, seed: int = 0) -> Rollouts:
+    if task not in data.rewards:
+        raise ValueError(f"no rewards for task {task!r}; known: {', '.join(data.rewards)}")
+    z = model.reward_inference(data.states, data.rewards[task])
+    return rollout(model.domain, lambda s: model.act(s, z), task=task, episodes=episodes, seed=seed)
