@@ -11,6 +11,7 @@ $(BIN)/rlzero: pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q torch==2.13.0
 	$(BIN)/pip install -q -e '.[test]'
+	$(BIN)/pip install -q --no-deps mediapipe==0.10.21
 	touch $@
 
 venv: system $(BIN)/rlzero

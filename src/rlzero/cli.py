@@ -141,6 +141,7 @@ def train(
     bf16: bool = typer.Option(None, "--bf16/--fp32", help="bf16 autocast (default: the preset's)"),
     overrides: list[str] = typer.Option([], "--set", help="override a preset field, e.g. --set f_hidden=512"),
     seed: int = typer.Option(0),
+    threads: int = typer.Option(2, help="torch threads (1 is faster when other jobs share the cores)"),
     publish: bool = typer.Option(False, help="copy the final model into artifacts/<domain>/bfm"),
     quiet: bool = typer.Option(False),
 ) -> None:
@@ -157,7 +158,7 @@ def train(
     from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
 
     _check_domain(domain)
-    torch.set_num_threads(2)
+    torch.set_num_threads(threads)
     try:
         ds = Dataset.open(dataset)
     except DatasetError as exc:
@@ -266,6 +267,9 @@ def _inference_beside(model_dir: Path) -> Path:
     inside = model_dir / INFERENCE_FILE
     return inside if inside.exists() else model_dir.parent / INFERENCE_FILE
 
+
+from .project.cli import register as _register_project
+_register_project(app)
 
 if __name__ == "__main__":
     app()

@@ -1,0 +1,177 @@
+"""Per-frame embeddings of a dataset, saved inside it, and the frame stacks derived from them.
+
+Layout: ``<dataset>/embeddings/<encoder key>/`` holds ``frames.npy`` (float16, one row per embedded step,
+memory-mappable), ``meta.json`` (encoder spec, embedded episodes, dataset fingerprint), and derived files
+(``stacks-k3-mean.npy``, indexes) that are deleted whenever ``frames.npy`` is rebuilt. Every file is
+written to a temporary name and renamed into place, and ``meta.json`` last, so a killed build leaves
+either the old embeddings or none. float16 halves the size (1M x 1280 is 2.6 GB instead of 5.1); its
+~1e-3 relative error is far below the gaps between neighbours that retrieval has to resolve.
+
+Embeddings are computed in chunks of whole episodes: frames (or, for pose, physics) are read one chunk
+at a time, so memory stays flat at any dataset size.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zlib
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from ..data.store import Dataset, DatasetError, atomic_write_text
+from ..encoders import Encoder
+from .stacks import check_stack, episode_positions, stack_dim, stack_embeddings
+
+EMBEDDINGS = "embeddings"
+STORE_DTYPE = np.float16
+
+
+class EmbeddingError(RuntimeError):
+    """Embeddings or an index that are missing, stale, or made by another encoder or dataset."""
+
+
+@dataclass
+class EmbeddingMeta:
+    spec: dict[str, Any]
+    domain: str
+    episodes: list[int]
+    episode_length: int
+    fingerprint: int
+    uses_physics: bool = False
+    dtype: str = np.dtype(STORE_DTYPE).name
+
+    @property
+    def num_rows(self) -> int:
+        return len(self.episodes) * self.episode_length
+
+
+def dataset_fingerprint(ds: Dataset, episodes: list[int], uses_physics: bool) -> int:
+    """CRC of the checksums of the embedded episodes (their frames too, unless embedded from physics)."""
+    parts = [[e, ds.manifest.checksums[e], None if uses_physics else ds.manifest.frame_checksums.get(str(e))]
+             for e in episodes]
+    return zlib.crc32(json.dumps([ds.manifest.domain, ds.manifest.episode_length, parts]).encode())
+
+
+def _available_episodes(ds: Dataset, encoder: Encoder) -> list[int]:
+    return list(range(ds.num_episodes)) if encoder.uses_physics else ds.rendered_episodes
+
+
+def _atomic_npy(path: Path, shape: tuple[int, ...], dtype: Any, fill) -> None:
+    """Create ``path`` through a memory-mapped temporary file that ``fill(array)`` writes."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=shape)
+    fill(arr)
+    arr.flush()
+    del arr
+    with open(tmp, "rb+") as f:
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class FrameEmbeddings:
+    """The saved per-frame embeddings of one encoder for one dataset."""
+
+    def __init__(self, ds: Dataset, folder: Path, meta: EmbeddingMeta) -> None:
+        self.dataset = ds
+        self.folder = folder
+        self.meta = meta
+        self.frames = np.load(folder / "frames.npy", mmap_mode="r")
+        if self.frames.shape != (meta.num_rows, meta.spec["dim"]):
+            raise EmbeddingError(f"{folder / 'frames.npy'} has shape {self.frames.shape}, its meta.json says "
+                                 f"{(meta.num_rows, meta.spec['dim'])}; rebuild with `rlzero index`")
+        self.positions = episode_positions(meta.num_rows, meta.episode_length)
+
+    def steps(self, rows: np.ndarray) -> np.ndarray:
+        """Dataset step index of embedding rows."""
+        rows = np.asarray(rows)
+        L = self.meta.episode_length
+        return np.asarray(self.meta.episodes, dtype=np.int64)[rows // L] * L + rows % L
+
+    def stacks_path(self, k: int, mode: str) -> Path:
+        return self.folder / f"stacks-k{k}-{mode}.npy"
+
+    def stacks(self, k: int, mode: str = "mean", chunk: int = 100_000) -> np.ndarray:
+        """Frame-stack embeddings (memory-mapped), built from ``frames.npy`` on first use."""
+        check_stack(k, mode)
+        path = self.stacks_path(k, mode)
+        if not path.exists():
+            n = self.meta.num_rows
+
+            def fill(arr: np.ndarray) -> None:
+                for a in range(0, n, chunk):
+                    b = min(n, a + chunk)
+                    arr[a:b] = stack_embeddings(self.frames, self.positions, k, mode, a, b)
+
+            _atomic_npy(path, (n, stack_dim(self.meta.spec["dim"], k, mode)), STORE_DTYPE, fill)
+        return np.load(path, mmap_mode="r")
+
+
+def embeddings_folder(dataset_root: str | Path, key: str) -> Path:
+    return Path(dataset_root) / EMBEDDINGS / key
+
+
+def open_embeddings(ds: Dataset, encoder: Encoder | str, spec: dict[str, Any] | None = None) -> FrameEmbeddings:
+    """Saved embeddings of ``encoder`` (an Encoder, or its key with an expected ``spec``), checked to be
+    of this encoder's configuration and of the dataset as it is now."""
+    key = encoder if isinstance(encoder, str) else encoder.key
+    spec = spec if isinstance(encoder, str) else encoder.spec
+    folder = embeddings_folder(ds.root, key)
+    meta_path = folder / "meta.json"
+    if not meta_path.exists():
+        raise EmbeddingError(f"{ds.root} has no {key} embeddings; build them with "
+                             f"`rlzero index --dataset {ds.root} --encoder {key.split('-')[0]}`")
+    meta = EmbeddingMeta(**json.loads(meta_path.read_text()))
+    if spec is not None and meta.spec != spec:
+        raise EmbeddingError(f"{folder} was built with encoder {meta.spec}, not {spec}; rebuild with `rlzero index`")
+    if meta.domain != ds.domain or any(e >= ds.num_episodes for e in meta.episodes) or \
+            meta.fingerprint != dataset_fingerprint(ds, meta.episodes, meta.uses_physics):
+        raise EmbeddingError(f"{folder} was built from other data than {ds.root} now holds (another dataset, or "
+                             "episodes re-collected or re-rendered); rebuild with `rlzero index`")
+    return FrameEmbeddings(ds, folder, meta)
+
+
+def build_embeddings(ds: Dataset, encoder: Encoder, *, max_steps: int | None = None, chunk_episodes: int = 10,
+                     progress: bool = False, rebuild: bool = False) -> FrameEmbeddings:
+    """Embed every rendered episode (all episodes for physics-based encoders) or those covering the first
+    ``max_steps`` steps; reuses saved embeddings of the same encoder and episodes unless ``rebuild``."""
+    episodes = _available_episodes(ds, encoder)
+    L = ds.manifest.episode_length
+    if max_steps is not None:
+        episodes = [e for e in episodes if e < -(-max_steps // L)]
+    if not episodes:
+        raise DatasetError(f"{ds.root} has no rendered episodes to embed; run `rlzero render --dataset {ds.root}`")
+    folder = embeddings_folder(ds.root, encoder.key)
+    if not rebuild:
+        try:
+            found = open_embeddings(ds, encoder)
+            if found.meta.episodes == episodes:
+                return found
+        except (EmbeddingError, json.JSONDecodeError, TypeError):
+            pass
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in [folder / "meta.json", *folder.glob("stacks-*"), *folder.glob("index-*")]:
+        old.unlink(missing_ok=True)
+    bar = tqdm(total=len(episodes) * L, disable=not progress, unit="frame", desc=f"embed {encoder.key}")
+
+    def fill(arr: np.ndarray) -> None:
+        for i in range(0, len(episodes), chunk_episodes):
+            group = episodes[i : i + chunk_episodes]
+            if encoder.uses_physics:
+                physics = np.concatenate([ds.read("physics", e * L, (e + 1) * L) for e in group])
+                emb = encoder.encode_physics(ds.domain, physics)
+            else:
+                emb = encoder.encode_images(np.concatenate([ds.frames(e * L, (e + 1) * L) for e in group]))
+            arr[i * L : (i + len(group)) * L] = emb
+            bar.update(len(group) * L)
+
+    _atomic_npy(folder / "frames.npy", (len(episodes) * L, encoder.dim), STORE_DTYPE, fill)
+    bar.close()
+    meta = EmbeddingMeta(encoder.spec, ds.domain, episodes, L,
+                         dataset_fingerprint(ds, episodes, encoder.uses_physics), encoder.uses_physics)
+    atomic_write_text(folder / "meta.json", json.dumps(asdict(meta)))
+    return FrameEmbeddings(ds, folder, meta)

@@ -1,0 +1,89 @@
+"""Project a video onto the dataset: every frame replaced by the nearest real frame stack, read off
+the paired proprioceptive and physics states.
+
+A query video shorter than k is not an error: like every start of history, its stacks repeat the first
+frame (the paper's rule), so a single image projects too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..encoders import Encoder, make_encoder
+from .index import ProjectionIndex
+from .stacks import stack_embeddings
+from .video import VideoError, resize_frames, same_size, to_rgb_frames
+
+
+@dataclass
+class Projection:
+    """Per query frame: the retrieved dataset step, its state and physics, and the cosine similarity.
+
+    ``valid`` is False where the encoder could not read the frame (pose: no body found); such a frame
+    borrowed the embedding of its nearest valid neighbour in time.
+    """
+
+    states: np.ndarray
+    physics: np.ndarray
+    indices: np.ndarray
+    similarities: np.ndarray
+    valid: np.ndarray
+    query_frames: np.ndarray
+    retrieved_frames: np.ndarray | None
+
+
+def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarray:
+    ds = index.dataset
+    return np.stack([ds.read(key, int(s), int(s) + 1)[0] for s in steps])
+
+
+def project_video(frames: Sequence[np.ndarray] | np.ndarray, index: ProjectionIndex, *,
+                  encoder: Encoder | None = None, with_frames: bool = True) -> Projection:
+    """Nearest dataset stack of each frame of ``frames`` (any size, gray/RGB/RGBA, uint8 or float).
+
+    ``encoder`` defaults to the one the index was built with (rebuilt from its stored config); one
+    passed in must have the same spec, or :class:`IndexMismatchError` is raised.
+    """
+    encoder = encoder or make_encoder(index.spec["encoder"], **index.spec["config"])
+    index.check_encoder(encoder)
+    rgb = to_rgb_frames(frames)
+    small = resize_frames(rgb)
+    emb, valid = encoder.encode_query(same_size(rgb) if encoder.native_resolution else small)
+    if not np.isfinite(emb).all():
+        raise VideoError("the encoder returned non-finite embeddings for this video")
+    stacks = stack_embeddings(emb, np.arange(len(emb)), index.k, index.stack)
+    sims, steps = index.search(stacks, topk=1)
+    steps, sims = steps[:, 0], sims[:, 0]
+    rendered = set(index.dataset.rendered_episodes)
+    has_frames = all(int(s) // index.dataset.manifest.episode_length in rendered for s in steps)
+    retrieved = _read_rows(index, "frame", steps) if with_frames and has_frames else None
+    return Projection(_read_rows(index, "state", steps), _read_rows(index, "physics", steps), steps, sims, valid,
+                      small, retrieved)
+
+
+def side_by_side(projection: Projection, path: str | Path, columns: int = 16) -> Path:
+    """A png of query frames (top of each pair of rows) over the retrieved dataset frames (bottom)."""
+    import imageio.v3 as iio
+
+    query = projection.query_frames
+    retrieved = projection.retrieved_frames if projection.retrieved_frames is not None else np.zeros_like(query)
+    n, h, w = query.shape[:3]
+    columns = min(columns, n)
+    rows = -(-n // columns)
+    gap = 2
+    canvas = np.full((rows * (2 * h + 3 * gap), columns * (w + gap), 3), 255, np.uint8)
+    for i in range(n):
+        r, c = divmod(i, columns)
+        top, left = r * (2 * h + 3 * gap), c * (w + gap)
+        canvas[top : top + h, left : left + w] = query[i]
+        canvas[top + h + gap : top + 2 * h + gap, left : left + w] = retrieved[i]
+        if not projection.valid[i]:
+            canvas[top : top + 2, left : left + w] = (255, 0, 0)  # red bar: the encoder could not read it
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    iio.imwrite(path, canvas)
+    return path

@@ -1,0 +1,117 @@
+"""Reading query videos (mp4, gif, a folder of images, arrays) into uint8 RGB frames.
+
+Anything that is not plainly a sequence of images is refused with a message naming what was found:
+a silent reinterpretation (a single frame read as a sequence, 16-bit values truncated) would give a
+wrong projection that nobody notices.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".webp", ".tif", ".tiff")
+
+
+class VideoError(ValueError):
+    """A query video that cannot be read or is not a sequence of images."""
+
+
+def load_video(path: str | Path) -> list[np.ndarray]:
+    """Frames of an mp4/gif/... file or of a folder of images (sorted by name), as read, unconverted."""
+    import imageio.v3 as iio
+
+    path = Path(path)
+    if not path.exists():
+        raise VideoError(f"{path} does not exist")
+    if path.is_dir():
+        files = sorted(p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        if not files:
+            raise VideoError(f"{path} holds no images ({', '.join(IMAGE_SUFFIXES)})")
+        frames = []
+        for f in files:
+            try:
+                frames.append(np.asarray(iio.imread(f)))
+            except Exception as exc:  # imageio raises per-plugin types
+                raise VideoError(f"cannot read image {f}: {exc}") from exc
+        return frames
+    try:
+        frames = [np.asarray(f) for f in iio.imiter(path)]
+    except Exception as exc:  # imageio raises per-plugin types
+        raise VideoError(f"cannot read {path} as a video or image sequence: {type(exc).__name__}: {exc}") from exc
+    if not frames:
+        raise VideoError(f"{path} holds no frames")
+    return frames
+
+
+def _to_uint8(frame: np.ndarray, i: int) -> np.ndarray:
+    if frame.dtype == np.uint8:
+        return frame
+    if frame.dtype == np.uint16:
+        return (frame.astype(np.float32) / 257.0).round().astype(np.uint8)
+    if np.issubdtype(frame.dtype, np.floating):
+        if not np.isfinite(frame).all():
+            raise VideoError(f"frame {i} has NaN or infinite values")
+        lo, hi = float(frame.min()), float(frame.max())
+        if lo < 0 or hi > 255:
+            raise VideoError(f"frame {i}: float values must lie in [0, 1] or [0, 255], got [{lo:g}, {hi:g}]")
+        scale = 255.0 if hi <= 1.0 else 1.0
+        return (frame.astype(np.float32) * scale).round().astype(np.uint8)
+    if np.issubdtype(frame.dtype, np.integer) and frame.size and 0 <= frame.min() and frame.max() <= 255:
+        return frame.astype(np.uint8)
+    raise VideoError(f"frame {i}: cannot read dtype {frame.dtype} as image values")
+
+
+def to_rgb_frames(frames: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]:
+    """Each frame as uint8 (H, W, 3): grayscale is repeated, alpha is composited over white.
+
+    A 4-D array is (N, H, W, C); a 3-D array is a sequence of grayscale frames (N, H, W).
+    """
+    if isinstance(frames, np.ndarray) and frames.ndim not in (3, 4):
+        raise VideoError(f"expected a sequence of frames (N, H, W[, C]), got an array of shape {frames.shape}")
+    out = []
+    for i, frame in enumerate(frames):
+        frame = np.asarray(frame)
+        if frame.ndim == 2:
+            frame = frame[..., None]
+        if frame.ndim != 3 or frame.shape[-1] not in (1, 3, 4) or min(frame.shape[:2]) < 1:
+            raise VideoError(f"frame {i} has shape {frame.shape}; expected (H, W), (H, W, 1), (H, W, 3) or (H, W, 4)")
+        frame = _to_uint8(frame, i)
+        if frame.shape[-1] == 1:
+            frame = np.repeat(frame, 3, axis=-1)
+        elif frame.shape[-1] == 4:
+            alpha = frame[..., 3:].astype(np.float32) / 255.0
+            frame = (frame[..., :3] * alpha + 255.0 * (1.0 - alpha)).round().astype(np.uint8)
+        out.append(np.ascontiguousarray(frame))
+    if not out:
+        raise VideoError("the video has no frames")
+    return out
+
+
+def resize_frames(frames: Sequence[np.ndarray], size: int = 64) -> np.ndarray:
+    """uint8 RGB frames of any size -> (N, size, size, 3): centre-cropped to a square, then resized
+    (antialiased), so a query frame looks like a dataset frame before any encoder sees it."""
+    out = np.empty((len(frames), size, size, 3), np.uint8)
+    for i, frame in enumerate(frames):
+        h, w = frame.shape[:2]
+        s = min(h, w)
+        top, left = (h - s) // 2, (w - s) // 2
+        frame = frame[top : top + s, left : left + s]
+        if s != size:
+            x = torch.from_numpy(np.ascontiguousarray(frame)).permute(2, 0, 1)[None].float()
+            x = F.interpolate(x, size=(size, size), mode="bilinear", antialias=True, align_corners=False)
+            frame = x[0].permute(1, 2, 0).round().clamp(0, 255).byte().numpy()
+        out[i] = frame
+    return out
+
+
+def same_size(frames: Sequence[np.ndarray]) -> np.ndarray:
+    """Frames stacked into one array; refuses a sequence whose frames differ in size."""
+    shapes = {f.shape for f in frames}
+    if len(shapes) != 1:
+        raise VideoError(f"frames differ in size ({sorted(shapes)[:3]}...); a video needs one frame size")
+    return np.stack(frames)
