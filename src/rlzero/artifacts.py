@@ -27,3 +27,15 @@ def missing_bfm_message(domain: str) -> str:
         f"`rlzero collect --domain {domain} --steps 1000000 --out data/{domain}-rnd` then "
         f"`rlzero train --domain {domain} --dataset data/{domain}-rnd --preset cpu --publish`"
     )
+
+
+def index_dir(domain: str) -> Path:
+    """A small dataset of ``domain`` with rendered frames, embeddings and a frame-stack index."""
+    return artifacts_root() / domain / "index"
+
+
+def missing_index_message(domain: str) -> str:
+    return (
+        f"no frame index for {domain} at {index_dir(domain)}; make one from a rendered dataset with "
+        f"`rlzero publish-index --dataset data/{domain}-rnd --episodes 10`"
+    )

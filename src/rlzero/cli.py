@@ -138,6 +138,7 @@ def train(
     steps: int = typer.Option(None, help="gradient steps (default: the preset's)"),
     eval_every: int = typer.Option(10_000, help="zero-shot evaluation every N steps (0: never)"),
     eval_episodes: int = typer.Option(2),
+    checkpoint_every: int = typer.Option(2_000, help="gradient steps between resumable checkpoints"),
     bf16: bool = typer.Option(None, "--bf16/--fp32", help="bf16 autocast (default: the preset's)"),
     overrides: list[str] = typer.Option([], "--set", help="override a preset field, e.g. --set f_hidden=512"),
     seed: int = typer.Option(0),
@@ -146,11 +147,8 @@ def train(
     quiet: bool = typer.Option(False),
 ) -> None:
     """Train a Forward-Backward model on a reward-free dataset (checkpoints, resumes after a kill)."""
-    import shutil
-
     import torch
 
-    from .artifacts import bfm_dir
     from .bfm import preset as make_preset
     from .bfm.trainer import Transitions
     from .bfm.trainer import train as run
@@ -185,16 +183,11 @@ def train(
                 for t in inference.rewards}
 
     model = run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
-                seed=seed, steps=steps, progress=not quiet, eval_fn=evaluate if eval_every else None,
+                seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
+                eval_fn=evaluate if eval_every else None,
                 eval_every=eval_every or None)
     if publish:
-        target = bfm_dir(domain)
-        model.save(target)
-        shutil.copy(inference_path, target / INFERENCE_FILE)
-        for name in ("log.csv", "eval.csv"):
-            if (out / name).exists():
-                shutil.copy(out / name, target / f"train_{name}")
-        typer.echo(f"published {target}")
+        _publish_run(out, domain)
     typer.echo(f"model in {out / 'model'}")
 
 
@@ -217,6 +210,39 @@ def _parse_overrides(items: list[str]) -> dict[str, object]:
         except ValueError:
             _fail(f"--set {item!r}: {value!r} is not a valid {kind}")
     return out
+
+
+def _publish_run(run: Path, domain: str) -> None:
+    """Copy a run's latest checkpoint (as an inference model), its relabelled sample and logs into
+    artifacts/<domain>/bfm."""
+    import shutil
+
+    from .artifacts import bfm_dir
+    from .bfm.trainer import export_checkpoint
+    from .evaluate.zero_shot import INFERENCE_FILE
+
+    target = bfm_dir(domain)
+    model, step = export_checkpoint(run, target)
+    if model.domain != domain:
+        _fail(f"{run} trained a {model.domain} model, not {domain}")
+    shutil.copy(run / INFERENCE_FILE, target / INFERENCE_FILE)
+    for name in ("log.csv", "eval.csv"):
+        if (run / name).exists():
+            shutil.copy(run / name, target / f"train_{name}")
+    typer.echo(f"published {target} (gradient step {step})")
+
+
+@app.command("publish-model")
+def publish_model(
+    run: Path = typer.Option(..., help="a `rlzero train` run folder (training may still be running)"),
+    domain: str = typer.Option(...),
+) -> None:
+    """Publish a run's latest checkpoint as the committed FB model of its domain."""
+    _check_domain(domain)
+    try:
+        _publish_run(run, domain)
+    except FileNotFoundError as exc:
+        _fail(str(exc))
 
 
 @app.command("eval")
@@ -258,6 +284,58 @@ def evaluate(
         typer.echo(json.dumps(summary))
     else:
         typer.echo(f"{domain}/{task}: return {result.mean:.1f} +- {result.std:.1f} over {episodes} episodes")
+
+
+@app.command()
+def imitate(
+    video: Path = typer.Argument(..., help="mp4, gif or a folder of images of the behaviour"),
+    domain: str = typer.Option(...),
+    out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
+    task: str = typer.Option(None, help="also report the ground-truth return of this task"),
+    method: str = typer.Option("closed_form", help="closed_form (RLZero) or discriminator (Theorem 1)"),
+    model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
+    index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
+    seed: int = typer.Option(0),
+    as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+) -> None:
+    """Video -> project -> imitate -> rollout: a policy from a video, no training (skips imagine)."""
+    from .bfm import CheckpointError
+    from .envs import get_domain
+    from .imitate import METHODS
+    from .pipeline import ArtefactError, RLZero, write_outputs
+    from .project import EmbeddingError, VideoError
+
+    _check_domain(domain)
+    if task is not None and task not in get_domain(domain).spec.tasks:
+        _fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
+    if method not in METHODS:
+        _fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    try:
+        rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset)
+        result = rz.from_video(video, method=method)
+    except (ArtefactError, EmbeddingError, VideoError, CheckpointError) as exc:
+        _fail(str(exc))
+    summary = write_outputs(result, out, task=task, seed=seed)
+    typer.echo(json.dumps(summary, indent=None if as_json else 2))
+
+
+@app.command("publish-index")
+def publish_index(
+    dataset: Path = typer.Option(..., help="a rendered dataset"),
+    episodes: int = typer.Option(10, help="rendered episodes to copy into the small index"),
+    out: Path = typer.Option(None, help="target (default: artifacts/<domain>/index)"),
+) -> None:
+    """Cut a small committed frame index (frames, 8x8-pixel embeddings, exact index) out of a dataset."""
+    from .artifacts import index_dir
+    from .data.store import Dataset, DatasetError
+    from .project.publish import publish_index as run
+
+    try:
+        target = out or index_dir(Dataset.open(dataset).domain)
+        run(dataset, target, episodes=episodes)
+    except DatasetError as exc:
+        _fail(str(exc))
+    typer.echo(f"published {target}")
 
 
 def _inference_beside(model_dir: Path) -> Path:

@@ -1,8 +1,9 @@
-"""``make demo``: the main job on an embedded default, offline, in a few minutes on two CPU cores.
+"""``make demo``: RLZero's main job on the embedded default, offline, in about a minute on two cores.
 
-At this stage of the project the main job is the data foundation: collect a short reward-free walker
-dataset with RND, render its frames from the stored physics, relabel it for every walker task, and write
-a frame strip of all four domains and a video of the collected data.
+A short reference video of the walker (shipped in artifacts/walker/demo/) is projected onto the committed
+frame index, the projected states are imitated in closed form with the committed FB model, and pi_z is
+rolled out. Written under ``--out``: the query and behaviour videos, the query-over-projection picture,
+z and summary.json with the stage timings, similarities and the ground-truth return.
 """
 
 from __future__ import annotations
@@ -10,55 +11,31 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
+import sys
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import imageio.v2 as imageio  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .data.collect import collect  # noqa: E402
-from .data.render import render_dataset  # noqa: E402
-from .envs import DOMAINS, make  # noqa: E402
-
-
-def domain_strip(seed: int = 0, steps: int = 40) -> np.ndarray:
-    """One frame of every domain after a few random actions, side by side."""
-    frames = []
-    rng = np.random.default_rng(seed)
-    for name in DOMAINS:
-        env = make(name, seed=seed)
-        env.reset()
-        for _ in range(steps):
-            env.step(rng.uniform(-1, 1, env.spec.action_dim))
-        frames.append(env.render())
-    return np.concatenate(frames, axis=1)
+from .artifacts import artifacts_root  # noqa: E402
+from .pipeline import ArtefactError, RLZero, write_outputs  # noqa: E402
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("outputs/demo"))
-    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--domain", default="walker")
+    parser.add_argument("--task", default="stand", help="task whose ground-truth return is reported")
     args = parser.parse_args()
-    out: Path = args.out
-    dataset = out / "walker-rnd"
-    if dataset.exists():
-        shutil.rmtree(dataset)
-    out.mkdir(parents=True, exist_ok=True)
-
-    collect("walker", "rnd", args.steps, dataset, seed=0)
-    ds = render_dataset(dataset, workers=2)
-    physics = ds.load(keys=("physics",))["physics"]
-    env = make("walker")
-    returns = {task: float(env.reward(task, physics).sum() / ds.num_episodes) for task in env.spec.tasks}
-    imageio.mimwrite(out / "walker_data.mp4", ds.frames(0, 1000)[::2], fps=20)
-    imageio.imwrite(out / "domains.png", np.kron(domain_strip(), np.ones((2, 2, 1), np.uint8)))
-    summary = {"dataset": str(dataset), "steps": ds.num_steps, "episodes": ds.num_episodes,
-               "relabelled_return_per_episode": returns}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(json.dumps(summary, indent=2))
-    print(f"wrote {out}/walker_data.mp4, {out}/domains.png, {out}/summary.json")
+    video = artifacts_root() / args.domain / "demo" / "reference.mp4"
+    try:
+        rz = RLZero.load(args.domain)
+    except ArtefactError as exc:
+        sys.exit(f"error: {exc}")
+    result = rz.from_video(video)
+    summary = write_outputs(result, args.out, task=args.task, seed=0)
+    print(json.dumps({k: summary[k] for k in ("domain", "frames", "timings_s", "task", "return")}, indent=2))
+    print(f"mean similarity of the projection: {summary['similarity']['mean']:.3f}")
+    print("wrote " + ", ".join(summary["outputs"].values()))
 
 
 if __name__ == "__main__":

@@ -192,3 +192,16 @@ def train(
     model = agent.to_model()
     model.save(out / MODEL_DIR)
     return model
+
+
+def export_checkpoint(run_dir: str | os.PathLike, target: str | os.PathLike) -> tuple[FBModel, int]:
+    """Write the inference model of a run's latest checkpoint (training may still be going on)."""
+    path = Path(run_dir) / CHECKPOINT_FILE
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no checkpoint yet (one is written every checkpoint_every steps)")
+    state = torch.load(path, weights_only=True)
+    agent = FBAgent(FBConfig.from_dict(json.loads(state["config"])), domain=state["domain"])
+    agent.load_state_dict(state["agent"])
+    model = agent.to_model()
+    model.save(target)
+    return model, int(state["step"])

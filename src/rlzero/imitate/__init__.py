@@ -1,0 +1,50 @@
+"""The *imitate* step: a z from projected states, and the policy pi_z it selects.
+
+RLZero's closed form matches the state distribution of the projected states: z = normalise(mean B(s)).
+The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and uses z = E_rho[nu B].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..bfm import FBModel
+from ..evaluate.rollout import Rollouts, rollout
+
+METHODS = ("closed_form", "discriminator")
+
+
+def infer_z(model: FBModel, states: np.ndarray, method: str = "closed_form",
+            dataset_states: np.ndarray | None = None) -> np.ndarray:
+    """z that imitates ``states``; the discriminator needs samples of the dataset's states as rho."""
+    if method == "closed_form":
+        return model.imitation_inference(states)
+    if method == "discriminator":
+        if dataset_states is None:
+            raise ValueError("the discriminator method needs dataset_states (samples of rho)")
+        from ..bfm.discriminator import discriminator_imitation_inference
+
+        return discriminator_imitation_inference(model, states, dataset_states)
+    raise ValueError(f"unknown imitation method {method!r}; choose one of: {', '.join(METHODS)}")
+
+
+@dataclass
+class Policy:
+    """pi_z of one FB model: closed-loop, deterministic (the actor's mean)."""
+
+    model: FBModel
+    z: np.ndarray
+
+    @property
+    def domain(self) -> str:
+        return self.model.domain
+
+    def act(self, state: np.ndarray) -> np.ndarray:
+        return self.model.act(state, self.z)
+
+    def rollout(self, *, task: str | None = None, episodes: int = 1, seed: int = 0,
+                steps: int | None = None) -> Rollouts:
+        """Episodes of this policy; returns are those of ``task`` (the domain's first task by default)."""
+        return rollout(self.domain, self.act, task=task, episodes=episodes, seed=seed, steps=steps)

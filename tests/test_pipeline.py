@@ -1,0 +1,87 @@
+"""Video -> project -> imitate -> rollout, through the Python API and `rlzero imitate`, on tiny artefacts."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rlzero.data.collect import collect
+from rlzero.data.render import render_dataset
+from rlzero.evaluate.video import write_video
+from rlzero.pipeline import ArtefactError, RLZero
+from rlzero.project.publish import publish_index
+
+TINY = ["--set", "z_dim=8", "--set", "f_hidden=32", "--set", "b_hidden=32", "--set", "actor_hidden=32",
+        "--set", "batch_size=64"]
+
+
+def _cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "rlzero.cli", *args], capture_output=True, text=True,
+                          env={**os.environ, **(env or {})})
+
+
+@pytest.fixture(scope="module")
+def artefacts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("art")
+    collect("walker", "random", 2000, root / "data", progress=False)
+    render_dataset(root / "data", workers=1, progress=False)
+    publish_index(root / "data", root / "walker" / "index", episodes=2)
+    r = _cli("train", "--domain", "walker", "--dataset", str(root / "data"), "--out", str(root / "run"),
+             "--steps", "30", "--eval-every", "0", "--quiet", *TINY)
+    assert r.returncode == 0, r.stderr
+    os.replace(root / "run" / "model", root / "walker" / "bfm")
+    os.replace(root / "run" / "inference.safetensors", root / "walker" / "bfm" / "inference.safetensors")
+    from rlzero.data import Dataset
+
+    frames = Dataset.open(root / "data").frames(1200, 1232)
+    write_video(root / "clip.mp4", frames, fps=10, upscale=1)
+    return root
+
+
+def test_api_projects_in_domain_clip_onto_itself_and_returns_a_policy(artefacts):
+    rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
+    from rlzero.data import Dataset
+
+    frames = Dataset.open(artefacts / "data").frames(1200, 1232)
+    result = rz.from_video(frames)
+    # the clip is in the index: every stack after the first k-1 frames finds itself
+    np.testing.assert_array_equal(result.projection.indices[2:], np.arange(1202, 1232))
+    assert result.projection.similarities[2:].min() > 0.999
+    assert result.z.shape == (8,) and np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-4)
+    assert result.policy.act(np.zeros(24, np.float32)).shape == (6,)
+    episode = result.policy.rollout(task="stand", steps=20)
+    assert episode.states.shape == (1, 21, 24)
+    z2 = rz.from_video(frames, method="discriminator").z
+    assert np.isclose(np.linalg.norm(z2), np.sqrt(8), atol=1e-4)
+
+
+def test_imitate_command_writes_every_output(artefacts, tmp_path):
+    r = _cli("imitate", str(artefacts / "clip.mp4"), "--domain", "walker", "--task", "stand", "--out",
+             str(tmp_path / "o"), "--json", env={"RLZERO_ARTIFACTS": str(artefacts)})
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    for path in summary["outputs"].values():
+        assert os.path.getsize(path) > 0, path
+    assert summary["frames"] == 32 and len(summary["similarity"]["per_frame"]) == 32
+    assert set(summary["timings_s"]) == {"load_video", "project", "imitate", "rollout"}
+    assert 0 <= summary["return"] <= 1000
+
+
+def test_clear_errors(artefacts, tmp_path):
+    empty = {"RLZERO_ARTIFACTS": str(tmp_path)}
+    r = _cli("imitate", str(artefacts / "clip.mp4"), "--domain", "walker", env=empty)
+    assert r.returncode == 2 and "no trained FB model for walker" in r.stderr and "rlzero train" in r.stderr
+    broken = tmp_path / "broken.mp4"
+    broken.write_bytes(b"not a video at all")
+    r = _cli("imitate", str(broken), "--domain", "walker", env={"RLZERO_ARTIFACTS": str(artefacts)})
+    assert r.returncode == 2 and "broken.mp4" in r.stderr
+    r = _cli("imitate", str(artefacts / "clip.mp4"), "--domain", "humanoidx")
+    assert r.returncode == 2 and "unknown domain" in r.stderr
+    with pytest.raises(ArtefactError, match="rlzero publish-index"):
+        RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
+    rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
+    with pytest.raises(ArtefactError, match="Pass a video"):
+        rz.from_prompt("do lunges")
