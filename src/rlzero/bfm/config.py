@@ -23,6 +23,9 @@ class FBConfig:
 
     Pessimism ``k`` combines the F heads as ``mean - k * |Q1 - Q2|`` (for two heads ``k = 0.5`` is the
     minimum, ``k = 0`` the mean), for the FB target (``fb_pessimism``) and the actor (``actor_pessimism``).
+    The target uses the mean, as Meta Motivo does: the minimum, taken entry-wise over the whole
+    successor-measure matrix, compounds through ~1/(1 - discount) backups; on walker it drove the mean
+    target M from -2 to -68 over 10k steps, where the true mean is positive.
     """
 
     obs_dim: int
@@ -46,7 +49,7 @@ class FBConfig:
     z_from_b_ratio: float = 0.5
     num_steps: int = 2_000_000
     bf16: bool = False
-    fb_pessimism: float = 0.5
+    fb_pessimism: float = 0.0
     actor_pessimism: float = 0.5
     obs_norm: bool = False
 

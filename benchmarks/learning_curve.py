@@ -1,0 +1,55 @@
+"""Zero-shot return against gradient steps, from the evaluations logged while training.
+
+Usage: python benchmarks/learning_curve.py [--domain walker]
+
+Reads artifacts/<domain>/bfm/train_eval.csv (written by `rlzero train --eval-every N`, copied by
+`rlzero publish-model`): every N steps, z inferred from the relabelled sample for each task and pi_z
+rolled out (2 episodes by default). Writes benchmarks/results/learning_curve_<domain>.png and .md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from rlzero.artifacts import bfm_dir  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--domain", default="walker")
+    args = parser.parse_args()
+    path = bfm_dir(args.domain) / "train_eval.csv"
+    if not path.exists():
+        raise SystemExit(f"{path} is missing: train with --eval-every and publish the run")
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    tasks = [k for k in rows[0] if k != "step"]
+    steps = [int(r["step"]) for r in rows]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for task in tasks:
+        ax.plot(steps, [float(r[task]) for r in rows], marker="o", label=task)
+    ax.set_xlabel("gradient steps")
+    ax.set_ylabel("zero-shot return (ground truth)")
+    ax.set_title(f"{args.domain}: FB cpu preset, reward inference during training")
+    ax.legend()
+    fig.tight_layout()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    fig.savefig(RESULTS / f"learning_curve_{args.domain}.png", dpi=100)
+    lines = [f"# Learning curve, {args.domain}", "", f"`python benchmarks/learning_curve.py --domain {args.domain}`", "",
+             "| step | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
+    lines += [f"| {s} | " + " | ".join(f"{float(r[t]):.1f}" for t in tasks) + " |" for s, r in zip(steps, rows)]
+    (RESULTS / f"learning_curve_{args.domain}.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
