@@ -9,6 +9,7 @@ compared with incompatible vectors.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -45,6 +46,16 @@ def resize_batch(frames: np.ndarray, size: int) -> torch.Tensor:
     if x.shape[-2:] != (size, size):
         x = F.interpolate(x, size=(size, size), mode="bilinear", antialias=True, align_corners=False)
     return x
+
+
+@torch.inference_mode()
+def encode_in_batches(frames: np.ndarray, features: Callable[[torch.Tensor], torch.Tensor], *, batch_size: int,
+                      image_size: int, mean: float | torch.Tensor, std: float | torch.Tensor) -> np.ndarray:
+    """Unit-norm features of a network over uint8 frames, resized and normalised batch by batch."""
+    frames = check_frames(frames)
+    out = [features((resize_batch(frames[i : i + batch_size], image_size) - mean) / std).numpy()
+           for i in range(0, len(frames), batch_size)]
+    return l2_normalize(np.concatenate(out))
 
 
 class Encoder(ABC):

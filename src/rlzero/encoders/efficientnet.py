@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .base import Encoder, EncoderError, check_frames, l2_normalize, resize_batch
+from .base import Encoder, EncoderError, encode_in_batches
 
 # The normalisation of the package's own example (ImageNet statistics).
 _MEAN = torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)
@@ -46,11 +46,6 @@ class EfficientNetEncoder(Encoder):
     def config(self) -> dict[str, Any]:
         return {"image_size": self.image_size}
 
-    @torch.inference_mode()
     def encode_images(self, frames: np.ndarray) -> np.ndarray:
-        frames = check_frames(frames)
-        out = []
-        for i in range(0, len(frames), self.batch_size):
-            x = (resize_batch(frames[i : i + self.batch_size], self.image_size) - _MEAN) / _STD
-            out.append(self.model.extract_features(x).mean(dim=(2, 3)).numpy())
-        return l2_normalize(np.concatenate(out))
+        return encode_in_batches(frames, lambda x: self.model.extract_features(x).mean(dim=(2, 3)),
+                                 batch_size=self.batch_size, image_size=self.image_size, mean=_MEAN, std=_STD)

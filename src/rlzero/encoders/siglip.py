@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .base import Encoder, EncoderError, check_frames, l2_normalize, resize_batch
+from .base import Encoder, EncoderError, encode_in_batches, l2_normalize
 
 DEFAULT_MODEL = "google/siglip-base-patch16-224"
 # SigLIP's preprocessing: resize to the tower's input side, then scale [0, 1] to [-1, 1].
@@ -67,14 +67,9 @@ class SiglipEncoder(Encoder):
     def config(self) -> dict[str, Any]:
         return {"model": self.model_name}
 
-    @torch.inference_mode()
     def encode_images(self, frames: np.ndarray) -> np.ndarray:
-        frames = check_frames(frames)
-        out = []
-        for i in range(0, len(frames), self.batch_size):
-            x = (resize_batch(frames[i : i + self.batch_size], self.image_size) - _MEAN) / _STD
-            out.append(_features(self.model.get_image_features(pixel_values=x)).numpy())
-        return l2_normalize(np.concatenate(out))
+        return encode_in_batches(frames, lambda x: _features(self.model.get_image_features(pixel_values=x)),
+                                 batch_size=self.batch_size, image_size=self.image_size, mean=_MEAN, std=_STD)
 
     @torch.inference_mode()
     def encode_text(self, texts: list[str]) -> np.ndarray:
