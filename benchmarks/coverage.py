@@ -30,20 +30,16 @@ GRID = 40
 
 def upright_and_high(domain: str, env, physics: np.ndarray) -> np.ndarray:
     """Per step: torso upright (cos > 0.9) and its height in the top band of a standing body."""
-    saved = env.physics_state()
-    out = np.empty(len(physics), bool)
     p = env.physics
-    for i, ps in enumerate(physics):
-        env.set_physics_state(ps)
+
+    def check() -> bool:
         if domain == "quadruped":
-            out[i] = p.torso_upright() > 0.9 and p.named.data.xpos["torso", "z"] > 0.45
-        elif domain == "cheetah":
-            out[i] = p.named.data.xpos["torso", "z"] > 0.6 or abs(p.named.data.qpos["rooty"]) > 1.0
-        else:
-            standing = {"walker": 1.0, "stickman": 1.0}[domain]
-            out[i] = p.torso_upright() > 0.9 and p.torso_height() > standing
-    env.set_physics_state(saved)
-    return out
+            return p.torso_upright() > 0.9 and p.named.data.xpos["torso", "z"] > 0.45
+        if domain == "cheetah":
+            return p.named.data.xpos["torso", "z"] > 0.6 or abs(p.named.data.qpos["rooty"]) > 1.0
+        return p.torso_upright() > 0.9 and p.torso_height() > 1.0  # walker and stickman
+
+    return np.asarray(env.map_physics(physics, check), bool)
 
 
 def main() -> None:

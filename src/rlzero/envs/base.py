@@ -120,34 +120,29 @@ class Env:
         with self.physics.reset_context():
             self.physics.set_state(state)
 
+    def map_physics(self, physics_states: np.ndarray, fn: Callable[[], object]) -> list:
+        """``fn()`` evaluated at each stored physics state in turn; the current state is restored after."""
+        saved = self.physics_state()
+        try:
+            out = []
+            for ps in np.asarray(physics_states, dtype=np.float64):
+                self.set_physics_state(ps)
+                out.append(fn())
+            return out
+        finally:
+            self.set_physics_state(saved)
+
     def reward(self, task: str, physics_states: np.ndarray) -> np.ndarray:
-        """Rewards of ``task`` on stored physics states (relabelling). Restores the current state after."""
+        """Rewards of ``task`` on stored physics states (relabelling)."""
         if task not in self._reward_tasks:
             raise ValueError(f"unknown task {task!r} for {self.spec.name}; known: {', '.join(self.spec.tasks)}")
         scorer = self._reward_tasks[task]
-        saved = self.physics_state()
-        out = np.empty(len(physics_states), dtype=np.float32)
-        try:
-            for i, ps in enumerate(np.asarray(physics_states, dtype=np.float64)):
-                self.set_physics_state(ps)
-                out[i] = scorer.get_reward(self.physics)
-        finally:
-            self.set_physics_state(saved)
-        return out
+        return np.asarray(self.map_physics(physics_states, lambda: scorer.get_reward(self.physics)), np.float32)
 
     def observe_physics(self, physics_states: np.ndarray) -> np.ndarray:
-        """Proprioceptive states for stored physics states. Restores the current state after."""
-        saved = self.physics_state()
-        out = np.empty((len(physics_states), self.spec.state_dim), dtype=np.float32)
-        try:
-            for i, ps in enumerate(np.asarray(physics_states, dtype=np.float64)):
-                self.set_physics_state(ps)
-                out[i] = self.observe()
-        finally:
-            self.set_physics_state(saved)
-        return out
-
-
+        """Proprioceptive states for stored physics states."""
+        states = self.map_physics(physics_states, self.observe)
+        return np.asarray(states, np.float32).reshape(len(states), self.spec.state_dim)
 
 
 @dataclass(frozen=True)
