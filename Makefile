@@ -17,11 +17,16 @@ $(BIN)/rlzero: pyproject.toml
 venv: system $(BIN)/rlzero
 
 # libegl1 + mesa give EGL offscreen rendering without a screen; osmesa is the fallback (MUJOCO_GL=osmesa).
+# chromium is the real browser that tests/test_web.py drives headless (Playwright, no browser download).
 system:
-	@if ! ldconfig -p | grep -q libEGL.so.1 || ! ldconfig -p | grep -q libOSMesa; then \
+	@pkgs=""; \
+	if ! ldconfig -p | grep -q libEGL.so.1 || ! ldconfig -p | grep -q libOSMesa; then \
+		pkgs="libegl1 libgl1-mesa-dri libosmesa6"; \
+	fi; \
+	if ! command -v chromium >/dev/null; then pkgs="$$pkgs chromium"; fi; \
+	if [ -n "$$pkgs" ]; then \
 		if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
-		$$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq \
-			libegl1 libgl1-mesa-dri libosmesa6 >/dev/null; \
+		$$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$pkgs >/dev/null; \
 	fi
 
 demo: venv

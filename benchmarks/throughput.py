@@ -3,8 +3,8 @@
 Usage: python benchmarks/throughput.py [--steps 3000] [--frames 600] [--domains walker ...]
 
 Collection is timed for both explorers; RND is timed after its random warm-up, with its online updates
-(one every 50 steps). Rendering is 64x64 at rlzero's fast settings (shadows and multisampling off) next to
-dm_control's default quality. "2 processes" is the total rate of two processes running at once. The machine
+(one every ``RNDConfig.update_every`` steps). Rendering is 64x64 at rlzero's fast settings (shadows and
+multisampling off) next to dm_control's default quality. "2 processes" is the total rate of two processes running at once. The machine
 is noisy: each figure is the median of three repeats. Writes benchmarks/results/throughput.json and .md.
 """
 

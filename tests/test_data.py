@@ -179,3 +179,18 @@ def test_cli_errors_on_bad_arguments(tmp_path, walker_ds):
     r = _run_cli("info", str(tmp_path))
     assert r.returncode == 2 and "manifest.json is missing" in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_collect_rnd_settings_are_checked(tmp_path):
+    out = tmp_path / "rnd"
+    r = _run_cli("collect", "--domain", "walker", "--steps", "10", "--out", str(out), "--set", "widht=3")
+    assert r.returncode == 2 and "--set 'widht=3'" in r.stderr and "update_every" in r.stderr
+    r = _run_cli("collect", "--domain", "walker", "--steps", "10", "--out", str(out), "--explorer", "random",
+                 "--set", "update_every=2")
+    assert r.returncode == 2 and "rnd explorer only" in r.stderr
+    r = _run_cli("collect", "--domain", "walker", "--steps", "1000", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = _run_cli("collect", "--domain", "walker", "--steps", "2000", "--out", str(out), "--quiet",
+                 "--set", "update_every=8")
+    assert r.returncode == 2 and "explorer config" in r.stderr and "differs" in r.stderr
+    assert Dataset.open(out).num_episodes == 1

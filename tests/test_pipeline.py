@@ -66,7 +66,8 @@ def test_imitate_command_writes_every_output(artefacts, tmp_path):
     for path in summary["outputs"].values():
         assert os.path.getsize(path) > 0, path
     assert summary["frames"] == 32 and len(summary["similarity"]["per_frame"]) == 32
-    assert set(summary["timings_s"]) == {"load_video", "project", "imitate", "rollout"}
+    assert set(summary["timings_s"]) == {"load_video", "project", "imitate", "frames", "rollout", "render"}
+    assert "imagined.mp4" not in summary["outputs"]  # written for prompts only
     assert 0 <= summary["return"] <= 1000
 
 
@@ -85,3 +86,22 @@ def test_clear_errors(artefacts, tmp_path):
     rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
     with pytest.raises(ArtefactError, match="Pass a video"):
         rz.from_prompt("do lunges")
+
+
+def test_outputs_of_a_prompt_include_the_imagined_video(artefacts, tmp_path):
+    """The imagination step's contract: it fills ``Result.imagined`` and write_outputs shows it."""
+    import imageio.v3 as iio
+
+    from rlzero.data import Dataset
+    from rlzero.pipeline import write_outputs
+
+    rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
+    frames = Dataset.open(artefacts / "data").frames(1200, 1216)
+    result = rz.from_video(frames, with_frames=False)
+    assert result.projection.retrieved_frames is None and "frames_s" not in result.timings
+    result.imagined = frames[::-1].copy()
+    summary = write_outputs(result, tmp_path, task=None, seed=0)
+    assert "imagined.mp4" in summary["outputs"] and "projected.mp4" not in summary["outputs"]
+    assert iio.imread(tmp_path / "imagined.mp4").shape == (16, 128, 128, 3)
+    assert summary["return"] is None
+    assert json.loads((tmp_path / "summary.json").read_text())["outputs"] == summary["outputs"]

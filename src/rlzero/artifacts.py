@@ -39,3 +39,22 @@ def missing_index_message(domain: str) -> str:
         f"no frame index for {domain} at {index_dir(domain)}; make one from a rendered dataset with "
         f"`rlzero publish-index --dataset data/{domain}-rnd --episodes 10`"
     )
+
+
+def imagine_dir(domain: str) -> Path:
+    """The committed video model of ``domain`` (config.json, model.safetensors) and its latent mapper (mapper/)."""
+    return artifacts_root() / domain / "imagine"
+
+
+def missing_imagine_message(domain: str) -> str:
+    return (
+        f"no video model for {domain} at {imagine_dir(domain)}; train one on a rendered dataset with "
+        f"`rlzero train-imagine --dataset data/{domain}-rnd --encoder efficientnet-lite0 --preset cpu --publish`"
+    )
+
+
+def missing_mapper_message(domain: str) -> str:
+    return (
+        f"no latent mapper for {domain} at {imagine_dir(domain) / 'mapper'}; train one with "
+        f"`rlzero train-mapper --domain {domain} --encoder efficientnet-lite0 --publish`"
+    )

@@ -38,13 +38,14 @@ def collect(
     out: Path = typer.Option(..., help="dataset folder; an existing one of the same domain is resumed"),
     explorer: str = typer.Option("rnd", help="rnd (ExoRL-style RND) or random"),
     seed: int = typer.Option(0),
+    overrides: list[str] = typer.Option([], "--set", help="override an RND setting, e.g. --set update_every=4"),
     quiet: bool = typer.Option(False, help="no progress bar"),
 ) -> None:
     """Collect reward-free transitions with an explorer; resumes after an interruption."""
     import torch
 
     from .data.collect import collect as run
-    from .data.explorers import EXPLORERS
+    from .data.explorers import EXPLORERS, RNDConfig
     from .data.store import DatasetError
 
     _check_domain(domain)
@@ -52,10 +53,13 @@ def collect(
         _fail(f"--steps must be positive, got {steps}")
     if explorer not in EXPLORERS:
         _fail(f"unknown explorer {explorer!r}; choose one of: {', '.join(EXPLORERS)}")
+    if overrides and explorer != "rnd":
+        _fail("--set configures the rnd explorer only")
+    rnd = RNDConfig(**_parse_overrides(overrides, RNDConfig)) if explorer == "rnd" else None
     torch.set_num_threads(1)  # small nets: one thread each, so two collections can share two cores
     try:
-        ds = run(domain, explorer, steps, out, seed=seed, progress=not quiet)
-    except DatasetError as exc:
+        ds = run(domain, explorer, steps, out, seed=seed, rnd_config=rnd, progress=not quiet)
+    except (DatasetError, ValueError) as exc:
         _fail(str(exc))
     typer.echo(f"{out}: {ds.num_steps} {domain} transitions in {ds.num_episodes} episodes")
 
@@ -149,6 +153,7 @@ def train(
     """Train a Forward-Backward model on a reward-free dataset (checkpoints, resumes after a kill)."""
     import torch
 
+    from .bfm import FBConfig
     from .bfm import preset as make_preset
     from .bfm.trainer import Transitions
     from .bfm.trainer import train as run
@@ -164,7 +169,7 @@ def train(
     if ds.domain != domain:
         _fail(f"{dataset} holds {ds.domain} data, not {domain}")
     out = out or Path("runs") / f"{domain}-{preset}"
-    fields = _parse_overrides(overrides)
+    fields = _parse_overrides(overrides, FBConfig)
     if bf16 is not None:
         fields["bf16"] = bf16
     try:
@@ -191,13 +196,11 @@ def train(
     typer.echo(f"model in {out / 'model'}")
 
 
-def _parse_overrides(items: list[str]) -> dict[str, object]:
-    """``key=value`` pairs typed after the FBConfig field they name."""
+def _parse_overrides(items: list[str], config: type) -> dict[str, object]:
+    """``key=value`` pairs typed after the field of the ``config`` dataclass they name."""
     import dataclasses
 
-    from .bfm import FBConfig
-
-    types = {f.name: f.type for f in dataclasses.fields(FBConfig)}
+    types = {f.name: f.type for f in dataclasses.fields(config)}
     out: dict[str, object] = {}
     for item in items:
         key, sep, value = item.partition("=")
@@ -299,8 +302,46 @@ def imitate(
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
     """Video -> project -> imitate -> rollout: a policy from a video, no training (skips imagine)."""
+    _request(lambda rz: rz.from_video(video, method=method), f"projecting {video.name}", domain=domain, out=out,
+             task=task, method=method, model=model, index_dataset=index_dataset, seed=seed, as_json=as_json)
+
+
+@app.command()
+def prompt(
+    text: str = typer.Argument(None, metavar="PROMPT", help='what the agent should do, e.g. "do lunges"'),
+    domain: str = typer.Option(...),
+    video: Path = typer.Option(None, help="a reference video as the prompt instead of text (works offline)"),
+    out: Path = typer.Option(Path("outputs/prompt"), help="folder for the pictures, videos and summary"),
+    task: str = typer.Option(None, help="also report the ground-truth return of this task"),
+    method: str = typer.Option("closed_form", help="closed_form (RLZero) or discriminator (Theorem 1)"),
+    model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
+    index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
+    seed: int = typer.Option(0),
+    as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+) -> None:
+    """Prompt -> imagine -> project -> imitate -> rollout: a policy from text (or a video prompt), no training."""
+    if video is not None:
+        if text:
+            _fail("give either a text PROMPT or --video, not both")
+        _request(lambda rz: rz.from_video_prompt(video, method=method), f"imagining from {video.name}",
+                 domain=domain, out=out, task=task, method=method, model=model, index_dataset=index_dataset,
+                 seed=seed, as_json=as_json)
+        return
+    if not text or not text.strip():
+        _fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
+    _request(lambda rz: rz.from_prompt(text, method=method), "imagining, projecting and imitating", domain=domain,
+             out=out, task=task, method=method, model=model, index_dataset=index_dataset, seed=seed, as_json=as_json)
+
+
+def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str, model: Path | None,
+             index_dataset: Path | None, seed: int, as_json: bool) -> None:
+    """What `imitate` and `prompt` share: checks, loading, ``make(rz) -> Result``, rollout and outputs,
+    with a spinner on stderr (shown on a terminal only) through the long stages."""
+    from rich.console import Console
+
     from .bfm import CheckpointError
     from .envs import get_domain
+    from .imagine import ImagineError
     from .imitate import METHODS
     from .pipeline import ArtefactError, RLZero, write_outputs
     from .project import EmbeddingError, VideoError
@@ -310,12 +351,16 @@ def imitate(
         _fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     if method not in METHODS:
         _fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    console = Console(stderr=True)
     try:
-        rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset)
-        result = rz.from_video(video, method=method)
-    except (ArtefactError, EmbeddingError, VideoError, CheckpointError) as exc:
+        with console.status(f"loading the {domain} model and frame index"):
+            rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset)
+        with console.status(stage):
+            result = make(rz)
+    except (ArtefactError, EmbeddingError, VideoError, CheckpointError, ImagineError) as exc:
         _fail(str(exc))
-    summary = write_outputs(result, out, task=task, seed=seed)
+    with console.status(f"rolling out pi_z{f' on {task}' if task else ''} and writing {out}"):
+        summary = write_outputs(result, out, task=task, seed=seed)
     typer.echo(json.dumps(summary, indent=None if as_json else 2))
 
 
@@ -348,6 +393,10 @@ def _inference_beside(model_dir: Path) -> Path:
 
 from .project.cli import register as _register_project
 _register_project(app)
+from .imagine.cli import register as _register_imagine
+_register_imagine(app)
+from .web.cli import register as _register_web
+_register_web(app)
 
 if __name__ == "__main__":
     app()

@@ -10,6 +10,7 @@ The command line (`rlzero imitate`, `rlzero prompt`) and the demo are thin shell
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,11 +21,14 @@ from safetensors.numpy import save_file
 from .artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
 from .bfm import FBModel
 from .data import Dataset
+from .encoders import EncoderError, make_encoder
 from .envs import get_domain
 from .evaluate.video import rollout_frames, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
+from .imagine import ImagineError
+from .imagine.inference import Imaginer
 from .imitate import Policy, infer_z
-from .project import Projection, ProjectionIndex, load_video, project_video, side_by_side
+from .project import Projection, ProjectionIndex, load_video, project_video, retrieved_frames, side_by_side
 
 DEFAULT_ENCODER = "pixels"
 
@@ -35,9 +39,12 @@ class ArtefactError(RuntimeError):
 
 @dataclass
 class Result:
+    """One request's policy, its projection, the stage timings, and (for a prompt) the imagined video."""
+
     policy: Policy
     projection: Projection
     timings: dict[str, float] = field(default_factory=dict)
+    imagined: np.ndarray | None = None  # [T, 64, 64, 3] uint8 frames the imagination model made
 
     @property
     def z(self) -> np.ndarray:
@@ -52,6 +59,9 @@ class RLZero:
         self.index = index
         self.dataset_states = dataset_states
         self.domain = model.domain
+        # built once: rebuilding per request (EfficientNet, SigLIP load weights) would dominate latency
+        self.encoder = make_encoder(index.spec["encoder"], **index.spec["config"])
+        self._imaginer: Imaginer | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -75,39 +85,89 @@ class RLZero:
         states = InferenceData.load(inference).states if inference.exists() else ds.load(keys=("state",))["state"]
         return cls(model, index, states)
 
-    def from_video(self, video: str | Path | np.ndarray, *, method: str = "closed_form") -> Result:
-        """Project every frame of ``video`` (a path, or frames) onto the dataset and imitate the states."""
+    def from_video(self, video: str | Path | np.ndarray, *, method: str = "closed_form",
+                   with_frames: bool = True) -> Result:
+        """Project every frame of ``video`` (a path, or frames) onto the dataset and imitate the states.
+
+        The retrieved dataset frames (for the side-by-side picture) are read after the policy exists,
+        timed apart as ``frames_s``: the policy needs states only, and each episode's frames are a 12 MB
+        chunk to decode. ``with_frames=False`` skips them.
+        """
         timings: dict[str, float] = {}
         start = time.perf_counter()
         frames = load_video(video) if isinstance(video, (str, Path)) else video
         timings["load_video_s"] = time.perf_counter() - start
         start = time.perf_counter()
-        projection = project_video(frames, self.index)
+        projection = project_video(frames, self.index, encoder=self.encoder, with_frames=False)
         timings["project_s"] = time.perf_counter() - start
         start = time.perf_counter()
         z = infer_z(self.model, projection.states, method, self.dataset_states)
         timings["imitate_s"] = time.perf_counter() - start
+        if with_frames:
+            start = time.perf_counter()
+            projection.retrieved_frames = retrieved_frames(self.index, projection.indices)
+            timings["frames_s"] = time.perf_counter() - start
         return Result(Policy(self.model, z), projection, timings)
 
-    def from_prompt(self, prompt: str) -> Result:
-        """Imagine a video of ``prompt``, then :meth:`from_video` on it."""
-        raise ArtefactError(
-            "prompts need a text-video encoder and a trained imagination model, and neither is available "
-            "here: no video-language weights can be downloaded on this machine and `rlzero train-imagine` "
-            f"is not built yet. Pass a video of the behaviour instead: `rlzero imitate VIDEO --domain {self.domain}`."
-        )
+    def imaginer(self) -> Imaginer:
+        """The domain's video model and clip encoder, loaded on first use (video requests never need it)."""
+        if self._imaginer is None:
+            try:
+                self._imaginer = Imaginer.load(self.domain)
+            except (ImagineError, EncoderError) as exc:
+                raise ArtefactError(str(exc)) from exc
+        return self._imaginer
+
+    def from_prompt(self, prompt: str, *, method: str = "closed_form") -> Result:
+        """Imagine a clip of ``prompt`` (kept as ``Result.imagined``), then :meth:`from_video` on it.
+
+        Needs a video model trained on a video-language encoder's embeddings; the committed ones use
+        EfficientNet-Lite0, which has no text tower, and the error says what to pass instead.
+        """
+        imaginer = self.imaginer()
+        start = time.perf_counter()
+        try:
+            frames = imaginer.from_text(prompt)
+        except (ImagineError, EncoderError) as exc:
+            raise ArtefactError(str(exc)) from exc
+        return self._from_imagined(frames, time.perf_counter() - start, method)
+
+    def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = "closed_form") -> Result:
+        """A reference video as the prompt: embed it, imagine the domain's version, project and imitate that."""
+        imaginer = self.imaginer()
+        start = time.perf_counter()
+        frames = imaginer.from_video(video)
+        return self._from_imagined(frames, time.perf_counter() - start, method)
+
+    def _from_imagined(self, frames: np.ndarray, imagine_s: float, method: str) -> Result:
+        result = self.from_video(frames, method=method)
+        result.imagined = frames
+        result.timings = {"imagine_s": imagine_s, **result.timings}
+        return result
 
 
 def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> dict:
-    """Side-by-side picture, rollout video, z and summary.json of one request."""
+    """Side-by-side picture, query / imagined / projected / rollout videos, z and summary.json of one
+    request; summary["outputs"] lists the files written."""
     out.mkdir(parents=True, exist_ok=True)
+    written = ["projection.png"]
     side_by_side(result.projection, out / "projection.png")
     start = time.perf_counter()
     episode = result.policy.rollout(task=task, episodes=1, seed=seed)
     result.timings["rollout_s"] = time.perf_counter() - start
+    start = time.perf_counter()
     write_video(out / "behaviour.mp4", rollout_frames(result.policy.domain, episode.physics[0]))
+    result.timings["render_s"] = time.perf_counter() - start
     write_video(out / "query.mp4", result.projection.query_frames, fps=10)
-    save_file({"z": result.z.astype("float32")}, str(out / "z.safetensors"))
+    written += ["behaviour.mp4", "query.mp4"]
+    if result.imagined is not None:
+        write_video(out / "imagined.mp4", result.imagined, fps=10)
+        written.append("imagined.mp4")
+    if result.projection.retrieved_frames is not None:
+        write_video(out / "projected.mp4", result.projection.retrieved_frames, fps=10)
+        written.append("projected.mp4")
+    _save_z(result.z, out / "z.safetensors")
+    written += ["z.safetensors", "summary.json"]
     sims = result.projection.similarities
     summary = {
         "domain": result.policy.domain,
@@ -117,8 +177,15 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "dataset_indices": result.projection.indices.tolist(),
         "task": task,
         "return": float(episode.returns[0]) if task else None,
-        "outputs": {name: str(out / name) for name in
-                    ("projection.png", "behaviour.mp4", "query.mp4", "z.safetensors", "summary.json")},
+        "outputs": {name: str(out / name) for name in written},
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    tmp = out / ".summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2))
+    os.replace(tmp, out / "summary.json")
     return summary
+
+
+def _save_z(z: np.ndarray, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    save_file({"z": z.astype("float32")}, str(tmp))
+    os.replace(tmp, path)

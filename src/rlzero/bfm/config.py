@@ -83,8 +83,8 @@ class FBConfig:
 PRESETS: dict[str, dict[str, Any]] = {
     # Table "Hyperparameters for zero-shot RL with FB" of the paper (runs at ~2 steps/s on 2 CPU cores).
     "paper": {},
-    # Sized for 2 CPU cores: 150k steps is ~1 h at the 40 steps/s aimed for on 2 free cores (measure with
-    # benchmarks/bench_fb_throughput.py; batch_size=256 roughly doubles the rate).
+    # Sized for 2 CPU cores. Compute-bound: a step is ~1.7 GFLOP at batch 256 and one core does ~42 GFLOP/s,
+    # so ~14 steps/s on one idle core and ~27 on two (benchmarks/bench_fb_throughput.py); batch 512 halves it.
     "cpu": dict(
         z_dim=50,
         f_hidden=256,
@@ -93,7 +93,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         b_layers=2,
         actor_hidden=256,
         actor_layers=3,
-        batch_size=512,
+        batch_size=256,
         num_steps=150_000,
         obs_norm=True,
     ),

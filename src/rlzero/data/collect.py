@@ -14,7 +14,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..envs import get_domain
-from .explorers import RNDExplorer, make_explorer
+from .explorers import RNDConfig, RNDExplorer, make_explorer
 from .store import Dataset, DatasetError
 
 EXPLORER_CHECKPOINT = "explorer.pt"
@@ -35,9 +35,14 @@ def collect(
     *,
     seed: int = 0,
     task: str | None = None,
+    rnd_config: RNDConfig | None = None,
     progress: bool = True,
 ) -> Dataset:
-    """Collect until the dataset at ``out`` holds at least ``steps`` transitions (resuming if it exists)."""
+    """Collect until the dataset at ``out`` holds at least ``steps`` transitions (resuming if it exists).
+
+    ``rnd_config`` is the RND explorer's settings (default ``RNDConfig()``); resuming with other settings
+    than the run was started with is an error, as the explorer checkpoint records them.
+    """
     if steps <= 0:
         raise ValueError(f"steps must be positive, got {steps}")
     dom = get_domain(domain)
@@ -59,7 +64,7 @@ def collect(
             f"{out} was collected with explorer={ds.manifest.explorer} seed={ds.manifest.seed}; "
             f"resuming it with explorer={explorer} seed={seed} would mix two runs"
         )
-    agent = make_explorer(explorer, spec.state_dim, spec.action_dim, seed=seed)
+    agent = make_explorer(explorer, spec.state_dim, spec.action_dim, seed=seed, rnd_config=rnd_config)
     ckpt = out / EXPLORER_CHECKPOINT
     if isinstance(agent, RNDExplorer) and ds.num_episodes:
         if ckpt.exists():

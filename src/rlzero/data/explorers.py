@@ -3,8 +3,10 @@
 RND (Burda et al.) rewards the agent with the error of a predictor network regressing a fixed random
 network's features of the next state; a DDPG actor-critic maximises that intrinsic reward online, so it
 keeps moving towards states it has not yet learned to predict. ExoRL's version uses 1024-wide nets and one
-update per step; here nets are 256 wide, an update happens every ``update_every`` steps and the actor runs
-in numpy between updates, which keeps collection near the speed of the physics on one core.
+update per step; here nets are 128 wide with batch 128, an update happens every 4 steps and the actor runs in
+numpy between updates (~250 steps/s on one core). How often it learns is what matters: with one update per
+50 steps (256 wide, lr 1e-4) walker data was no better than random actions (2% of steps with a stand reward
+above 0.5); one per 4 steps at lr 3e-4 gave 7-13% within the first 60k steps.
 """
 
 from __future__ import annotations
@@ -55,15 +57,15 @@ class RandomExplorer:
 
 @dataclass(frozen=True)
 class RNDConfig:
-    hidden: int = 256
+    hidden: int = 128
     rnd_dim: int = 128
-    batch_size: int = 256
-    lr: float = 1e-4
+    batch_size: int = 128
+    lr: float = 3e-4
     discount: float = 0.99
     tau: float = 0.01
     noise_std: float = 0.2
     noise_clip: float = 0.3
-    update_every: int = 50
+    update_every: int = 4
     seed_steps: int = 4000
     buffer_size: int = 200_000
 
@@ -240,9 +242,11 @@ class RNDExplorer(nn.Module):
 EXPLORERS = ("rnd", "random")
 
 
-def make_explorer(name: str, state_dim: int, action_dim: int, seed: int = 0) -> Explorer:
+def make_explorer(
+    name: str, state_dim: int, action_dim: int, seed: int = 0, rnd_config: RNDConfig | None = None
+) -> Explorer:
     if name == "rnd":
-        return RNDExplorer(state_dim, action_dim, seed=seed)
+        return RNDExplorer(state_dim, action_dim, rnd_config or RNDConfig(), seed=seed)
     if name == "random":
         return RandomExplorer(action_dim)
     raise ValueError(f"unknown explorer {name!r}; choose one of: {', '.join(EXPLORERS)}")

@@ -86,6 +86,7 @@ class Dataset:
         self.root = root
         self.manifest = manifest
         self._group = group
+        self._ndim: dict[str, int] = {}
 
     # -- opening ------------------------------------------------------------------------------------
     @classmethod
@@ -169,16 +170,17 @@ class Dataset:
                 raise DatasetError(
                     f"{self.root / ARRAYS / key} is truncated: {have} rows on disk, the manifest commits {n}"
                 )
-        for e in range(self.manifest.num_episodes):
-            for key in (*STEP_KEYS, "episode", *EPISODE_KEYS):
+        for key in (*STEP_KEYS, "episode", *EPISODE_KEYS):
+            for e in range(self.manifest.num_episodes):
                 chunk = self.chunk_path(key, e)
                 if not chunk.exists():
                     raise DatasetError(f"chunk file {chunk} of episode {e} is missing")
 
     def chunk_path(self, key: str, episode: int) -> Path:
         """The file holding ``episode`` of array ``key`` (zarr v3 default chunk keys: c/i/0/...)."""
-        ndim = len(self._group[key].shape)
-        return self.root / ARRAYS / key / "c" / str(episode) / Path(*(["0"] * (ndim - 1)))
+        if key not in self._ndim:  # a zarr array lookup costs ~1 ms: once per key, not per episode
+            self._ndim[key] = len(self._group[key].shape)
+        return self.root / ARRAYS / key / "c" / str(episode) / Path(*(["0"] * (self._ndim[key] - 1)))
 
     def truncate_uncommitted(self) -> None:
         """Cut every array back to the committed length (after a crash mid-append)."""

@@ -37,8 +37,29 @@ class Projection:
 
 
 def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarray:
+    """Rows of ``key`` at dataset ``steps``, one read per episode: a read decodes the episode's whole
+    chunk (12 MB of frames), so reading step by step cost ~20 ms a frame."""
     ds = index.dataset
-    return np.stack([ds.read(key, int(s), int(s) + 1)[0] for s in steps])
+    steps = np.asarray(steps, dtype=np.int64)
+    episodes = steps // ds.manifest.episode_length
+    out: np.ndarray | None = None
+    for episode in np.unique(episodes):
+        mine = episodes == episode
+        lo, hi = int(steps[mine].min()), int(steps[mine].max()) + 1
+        rows = ds.read(key, lo, hi)
+        if out is None:
+            out = np.empty((len(steps), *rows.shape[1:]), rows.dtype)
+        out[mine] = rows[steps[mine] - lo]
+    return out
+
+
+def retrieved_frames(index: ProjectionIndex, steps: np.ndarray) -> np.ndarray | None:
+    """The dataset frames at ``steps``, or None where one of them lies in an episode without frames
+    (an index embedded from physics)."""
+    rendered = set(index.dataset.rendered_episodes)
+    if not all(int(s) // index.dataset.manifest.episode_length in rendered for s in steps):
+        return None
+    return _read_rows(index, "frame", steps)
 
 
 def project_video(frames: Sequence[np.ndarray] | np.ndarray, index: ProjectionIndex, *,
@@ -58,9 +79,7 @@ def project_video(frames: Sequence[np.ndarray] | np.ndarray, index: ProjectionIn
     stacks = stack_embeddings(emb, np.arange(len(emb)), index.k, index.stack)
     sims, steps = index.search(stacks, topk=1)
     steps, sims = steps[:, 0], sims[:, 0]
-    rendered = set(index.dataset.rendered_episodes)
-    has_frames = all(int(s) // index.dataset.manifest.episode_length in rendered for s in steps)
-    retrieved = _read_rows(index, "frame", steps) if with_frames and has_frames else None
+    retrieved = retrieved_frames(index, steps) if with_frames else None
     return Projection(_read_rows(index, "state", steps), _read_rows(index, "physics", steps), steps, sims, valid,
                       small, retrieved)
 

@@ -42,7 +42,8 @@ def load_video(path: str | Path) -> list[np.ndarray]:
     try:
         frames = [np.asarray(f) for f in iio.imiter(path)]
     except Exception as exc:  # imageio raises per-plugin types
-        raise VideoError(f"cannot read {path} as a video or image sequence: {type(exc).__name__}: {exc}") from exc
+        detail = str(exc).split("\n=== stderr")[0].strip()  # the reason, without ffmpeg's whole log
+        raise VideoError(f"cannot read {path} as a video or image sequence: {type(exc).__name__}: {detail}") from exc
     if not frames:
         raise VideoError(f"{path} holds no frames")
     return frames

@@ -1,0 +1,326 @@
+"""Ground-truth benchmark: RLZero vs offline TD3+BC, IQL and SMODICE, all given one expert reference clip.
+
+Usage:
+    python benchmarks/ground_truth.py --domains walker stickman --seeds 3 [--tasks stand walk] [--episodes 10]
+
+For every task with a DMC reward (walker stand/walk/run, cheetah run, quadruped stand/walk, stickman
+stand/walk) every method gets the same reference clip: the 32-step window with the highest mean true
+reward among held-out dataset episodes, after the reset transient (rlzero.evaluate.experts; no expert
+policy exists yet), rendered from its physics.
+
+* RLZero: ``RLZero.load(domain).from_video(frames)``: project onto the committed index, imitate in closed form.
+* TD3 (TD3+BC) and IQL: trained on the dataset steps with stored embeddings of ``--reward-encoder``; each
+  step is rewarded by the cosine of its next frame stack with the clip's mean stack embedding, standardised.
+* SMODICE: the same steps, with the clip's projected states (RLZero's own projection) as expert states.
+
+The clip's episode is in neither RLZero's index nor the baselines' training episodes. Per (method, task,
+seed): the true return of ``--episodes`` rollouts (the same initial states for every method), the
+distribution-matching return of those rollouts (one DMReward per task: projected states vs the FB model's
+sample of the dataset), and the request-time seconds (RLZero: project + imitate; TD3/IQL: similarity
+rewards + training; SMODICE: projection + discriminator + training). RLZero has no training seed: its
+seeds differ only in the rollouts' initial states. Mann-Whitney U (two-sided) compares RLZero with each
+baseline over the pooled episode returns.
+
+Every finished cell is cached in <results>/ground_truth_cells.json: a rerun skips it unless its
+setup (preset, encoder, training episodes, clip, model) changed. Writes ground_truth.json and .md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+import time
+import zlib
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+from scipy.stats import mannwhitneyu  # noqa: E402
+
+from rlzero.artifacts import bfm_dir, index_dir  # noqa: E402
+from rlzero.data import Dataset  # noqa: E402
+from rlzero.data.store import atomic_write_text  # noqa: E402
+from rlzero.evaluate.baselines import (embedded_transitions, iql_config, similarity_rewards, smodice_config,  # noqa: E402
+                                       standardise, td3_config, train_iql, train_smodice, train_td3, video_query)
+from rlzero.evaluate.baselines.rewards import embedding_encoder  # noqa: E402
+from rlzero.evaluate.distribution_matching import DMReward  # noqa: E402
+from rlzero.evaluate.experts import ExpertClip, episodes_in, find_expert_clip  # noqa: E402
+from rlzero.evaluate.rollout import rollout  # noqa: E402
+from rlzero.pipeline import RLZero  # noqa: E402
+from rlzero.project import EmbeddingError, open_embeddings, project_video  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+GT_TASKS = {"walker": ("stand", "walk", "run"), "cheetah": ("run",), "quadruped": ("stand", "walk"),
+            "stickman": ("stand", "walk")}
+METHODS = ("rlzero", "td3", "iql", "smodice")
+BASELINES = METHODS[1:]
+EVAL_SEED = 10_000  # rollouts of seed s start from env seeds EVAL_SEED + 100 s + i, shared by all methods
+K = 3  # frames per stack for the similarity reward, as in the paper
+
+
+def crc(obj) -> int:
+    return zlib.crc32(json.dumps(obj, sort_keys=True, default=str).encode())
+
+
+def file_crc(path: Path) -> int:
+    return zlib.crc32(path.read_bytes()) if path.exists() else 0
+
+
+def blocker(domain: str, data_root: Path, encoder: str) -> str | None:
+    """Why ``domain`` cannot be benchmarked here, or None."""
+    if not (bfm_dir(domain) / "config.json").exists():
+        return f"no trained FB model at {bfm_dir(domain)} (RLZero cannot run)"
+    if not (index_dir(domain) / "manifest.json").exists():
+        return f"no frame index at {index_dir(domain)} (RLZero cannot project)"
+    source = data_root / f"{domain}-rnd"
+    if not (source / "manifest.json").exists():
+        return f"no dataset at {source}"
+    try:
+        open_embeddings(Dataset.open(source), encoder)
+    except EmbeddingError as exc:
+        return f"no usable {encoder} embeddings for the baselines: {exc}"
+    return None
+
+
+class Cache:
+    """Cells and clips in one json, rewritten atomically after every finished cell."""
+
+    def __init__(self, path: Path, fresh: bool) -> None:
+        self.path = path
+        self.data = {"clips": {}, "cells": {}}
+        if path.exists() and not fresh:
+            self.data = json.loads(path.read_text())
+
+    def get(self, kind: str, key: str, fingerprint: int) -> dict | None:
+        entry = self.data[kind].get(key)
+        return entry if entry is not None and entry["fingerprint"] == fingerprint else None
+
+    def put(self, kind: str, key: str, fingerprint: int, value: dict) -> None:
+        self.data[kind][key] = {"fingerprint": fingerprint, **value}
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(self.path, json.dumps(self.data))
+
+
+def evaluate(domain: str, task: str, policy, dm: DMReward, seed: int, episodes: int) -> dict:
+    r = rollout(domain, policy, task=task, episodes=episodes, seed=EVAL_SEED + 100 * seed)
+    dm_returns = dm(r.states[:, 1:]).sum(1)
+    return {"returns": r.returns.tolist(), "dm_returns": dm_returns.tolist()}
+
+
+def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
+    rz = RLZero.load(domain)
+    source = Dataset.open(args.data_root / f"{domain}-rnd")
+    emb = open_embeddings(source, args.reward_encoder)
+    encoder = embedding_encoder(emb)
+    data = embedded_transitions(emb)
+    index_episodes = episodes_in(source, rz.index.dataset)
+    train_episodes = list(emb.meta.episodes)
+    configs = {"td3": td3_config(args.preset), "iql": iql_config(args.preset), "smodice": smodice_config(args.preset)}
+    if args.steps:
+        configs = {m: dataclasses.replace(c, steps=args.steps) for m, c in configs.items()}
+    model_crc = file_crc(bfm_dir(domain) / "model.safetensors")
+    print(f"{domain}: RLZero index holds episodes {index_episodes[:3]}..{index_episodes[-1]} of {source.root}; "
+          f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
+    out = {"index_episodes": index_episodes, "train_episodes": train_episodes, "train_steps": len(data),
+           "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
+           "tasks": {}}
+    for task in tasks:
+        exclude = sorted(set(index_episodes) | set(train_episodes))
+        clip_key = crc([source.manifest.num_episodes, exclude, args.expert_pool, args.expert_skip, task])
+        cached = cache.get("clips", f"{domain}/{task}", clip_key)
+        if cached is None:
+            t = time.perf_counter()
+            clip = find_expert_clip(source, task, exclude, pool=args.expert_pool, skip=args.expert_skip)
+            cache.put("clips", f"{domain}/{task}", clip_key, {"clip": clip.summary()})
+            print(f"{domain}/{task}: expert clip from {clip.candidates} held-out episodes in "
+                  f"{time.perf_counter() - t:.0f} s")
+        else:
+            clip = ExpertClip.from_summary(source, cached["clip"])
+        frames = clip.frames()
+        print(f"{domain}/{task}: clip = episode {clip.episode} steps {clip.start}..{clip.start + clip.length - 1}, "
+              f"mean reward {clip.mean_reward:.3f}")
+        t, c = time.perf_counter(), time.process_time()
+        projection = project_video(frames, rz.index, with_frames=False)
+        projection_s = (time.perf_counter() - t, time.process_time() - c)
+        dm = DMReward.fit(projection.states, rz.dataset_states, seed=0)
+        common = [clip.summary(), args.episodes, projection.indices.tolist(), model_crc]
+        fingerprints = {
+            "rlzero": crc([common, "rlzero", rz.index.embeddings.meta.fingerprint]),
+            **{m: crc([common, m, dataclasses.asdict(configs[m]), emb.meta.spec, emb.meta.fingerprint])
+               for m in BASELINES},
+        }
+        rewards, reward_s = None, (0.0, 0.0)
+        rows = []
+        for seed in range(args.seeds):
+            for method in METHODS:
+                key = f"{domain}/{task}/{method}/{seed}"
+                cell = cache.get("cells", key, fingerprints[method])
+                if cell is None:
+                    if method in ("td3", "iql") and rewards is None:
+                        t, c = time.perf_counter(), time.process_time()
+                        rewards = standardise(similarity_rewards(emb, video_query(frames, encoder, K), k=K))
+                        reward_s = (time.perf_counter() - t, time.process_time() - c)
+                    cell = run_cell(method, rz, frames, data, rewards, reward_s, projection, projection_s,
+                                    configs, seed)
+                    cell.update(evaluate(domain, task, cell.pop("policy"), dm, seed, args.episodes))
+                    cache.put("cells", key, fingerprints[method], cell)
+                print(f"{key}: return {np.mean(cell['returns']):.1f}, DM return {np.mean(cell['dm_returns']):.1f}, "
+                      f"request {cell['request_s']:.1f} s ({cell['request_cpu_s']:.1f} s CPU)", flush=True)
+                rows.append({"method": method, "seed": seed, **{k: v for k, v in cell.items() if k != "fingerprint"}})
+        out["tasks"][task] = {"clip": clip.summary(), "projection_similarity": float(projection.similarities.mean()),
+                              "summary": summarise(rows), "cells": rows}
+    return out
+
+
+def run_cell(method: str, rz: RLZero, frames: np.ndarray, data, rewards, reward_s: tuple[float, float], projection,
+             projection_s: tuple[float, float], configs: dict, seed: int) -> dict:
+    """Train (or infer) one method's policy from the clip and time it, in wall and CPU seconds (the machine's
+    cores are shared, so wall time depends on the other jobs; CPU time much less)."""
+    t, c = time.perf_counter(), time.process_time()
+    if method == "rlzero":
+        result = rz.from_video(frames)
+        policy, before = result.policy.act, (0.0, 0.0)
+        wall = result.timings["project_s"] + result.timings["imitate_s"]  # without reading the video
+    elif method == "smodice":
+        policy, before = train_smodice(data, projection.states, configs["smodice"], seed=seed), projection_s
+        wall = time.perf_counter() - t
+    else:
+        train = train_td3 if method == "td3" else train_iql
+        policy, before = train(dataclasses.replace(data, rewards=rewards), configs[method], seed=seed), reward_s
+        wall = time.perf_counter() - t
+    return {"policy": policy, "request_s": before[0] + wall, "request_cpu_s": before[1] + time.process_time() - c}
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Mean ± population std over seeds of the per-seed means; Mann-Whitney U of RLZero vs each baseline."""
+    by = {m: [r for r in rows if r["method"] == m] for m in METHODS}
+    out = {}
+    for method, cells in by.items():
+        seed_means = np.array([np.mean(c["returns"]) for c in cells])
+        seed_dm = np.array([np.mean(c["dm_returns"]) for c in cells])
+        entry = {"seeds": len(cells), "return_mean": float(seed_means.mean()), "return_std": float(seed_means.std()),
+                 "dm_mean": float(seed_dm.mean()), "dm_std": float(seed_dm.std()),
+                 "request_s": float(np.mean([c["request_s"] for c in cells])),
+                 "request_cpu_s": float(np.mean([c["request_cpu_s"] for c in cells]))}
+        if method != "rlzero":
+            for metric in ("returns", "dm_returns"):
+                ours = np.concatenate([c[metric] for c in by["rlzero"]])
+                theirs = np.concatenate([c[metric] for c in cells])
+                test = mannwhitneyu(ours, theirs, alternative="two-sided")
+                entry[f"mwu_{metric}"] = {"U_rlzero": float(test.statistic), "p": float(test.pvalue),
+                                          "n": [len(ours), len(theirs)]}
+        out[method] = entry
+    return out
+
+
+def mwu_cells(test: dict | None) -> str:
+    """'p | U / (n1 n2)' table cells of one Mann-Whitney test ('– | –' for RLZero's own row)."""
+    if test is None:
+        return "– | –"
+    return f"{test['p']:.3g} | {test['U_rlzero'] / (test['n'][0] * test['n'][1]):.2f}"
+
+
+def markdown(results: dict, argv: list[str]) -> str:
+    s = results["setup"]
+    cells = [c for d in results["domains"].values() for t in d["tasks"].values() for c in t["cells"]]
+    request_wall = sum(c["request_s"] for c in cells) / 60
+    request_cpu = sum(c["request_cpu_s"] for c in cells) / 60
+    lines = ["# Ground-truth benchmark: RLZero vs TD3+BC, IQL and SMODICE from one expert clip", "",
+             f"`python benchmarks/ground_truth.py {' '.join(argv)}` ({s['seeds']} seeds x {s['episodes']} episodes; "
+             f"baseline preset `{s['preset']}`). Request time summed over all cells: {request_wall:.1f} min wall, "
+             f"{request_cpu:.1f} min CPU; this invocation (cached cells are not rerun): {s['wall_minutes']:.1f} min "
+             f"wall, {s['cpu_minutes']:.1f} min CPU, on this machine's 2 cores shared with other jobs.",
+             "",
+             "The expert is the best 32-step window of the task's true reward in held-out dataset episodes, "
+             f"starting after the first {s['expert_skip']} steps of an episode (the reset transient: the body falls "
+             "from its spawn pose); every method gets the same clip. No expert policy exists yet, so this is "
+             "the expert available here; `mean reward` is its per-step mean (x1000 = the return of holding it a whole "
+             "episode). RLZero: project + imitate (closed form) with the committed FB model and index. TD3 = TD3+BC "
+             "and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected states. "
+             "Returns: mean ± std over seeds of each seed's mean over its episodes; DM return: distribution-matching "
+             "return (projected states vs dataset states) of the same rollouts. p: two-sided Mann-Whitney U, RLZero "
+             "vs the row's method, over the pooled episodes; P(RLZero >) = U / (n1 n2), the chance that an RLZero "
+             "episode beats one of the row's method (0.5: no difference). Request time: RLZero project + imitate; "
+             "TD3/IQL rewards + training; SMODICE projection + discriminator + training.", "",
+             "Read with care: RLZero's FB model was trained reward-free on the whole dataset, the baselines see only "
+             "the steps with stored embeddings (below) for a preset's gradient steps; the DM return scores closeness "
+             "to the projected states, the very states RLZero imitates; and a clip's own mean reward (x1000, below) "
+             "is about what imitating it can earn.", ""]
+    for domain, reason in results["skipped"].items():
+        lines.append(f"- **{domain} skipped**: {reason}")
+    for domain, d in results["domains"].items():
+        lines += ["", f"## {domain}", "",
+                  f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
+                  f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
+                  f"{d['index_episodes'][0]}..{d['index_episodes'][-1]}; training steps per baseline: "
+                  + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
+                  "| task | clip (episode, start) | clip mean reward | mean cosine of projection |",
+                  "|---|---|---|---|"]
+        for task, t in d["tasks"].items():
+            c = t["clip"]
+            lines.append(f"| {task} | {c['episode']}, {c['start']} | {c['mean_reward']:.3f} "
+                         f"(x1000 = {1000 * c['mean_reward']:.0f}) | {t['projection_similarity']:.3f} |")
+        lines += ["", "| task | method | true return | DM return | request s (wall / CPU) | p (return) | "
+                  "P(RLZero >) return | p (DM return) | P(RLZero >) DM |", "|---|---|---|---|---|---|---|---|---|"]
+        for task, t in d["tasks"].items():
+            for method, e in t["summary"].items():
+                tests = [mwu_cells(e.get(f"mwu_{m}")) for m in ("returns", "dm_returns")]
+                lines.append(f"| {task} | {method} | {e['return_mean']:.1f} ± {e['return_std']:.1f} | "
+                             f"{e['dm_mean']:.1f} ± {e['dm_std']:.1f} | "
+                             f"{e['request_s']:.2f} / {e['request_cpu_s']:.2f} | {tests[0]} | {tests[1]} |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--domains", nargs="+", default=list(GT_TASKS))
+    parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks (of every domain that has them)")
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--episodes", type=int, default=10, help="rollouts per seed")
+    parser.add_argument("--preset", default="cpu", help="baseline preset: cpu or paper")
+    parser.add_argument("--steps", type=int, default=None, help="override every baseline's gradient steps")
+    parser.add_argument("--reward-encoder", default="efficientnet-lite0",
+                        help="stored embeddings the baselines train on (and score similarity with)")
+    parser.add_argument("--expert-pool", type=int, default=100, help="held-out episodes searched for the clip")
+    parser.add_argument("--expert-skip", type=int, default=100,
+                        help="clip windows start after this many steps of an episode (the reset transient)")
+    parser.add_argument("--data-root", type=Path, default=Path("data"), help="holds <domain>-rnd datasets")
+    parser.add_argument("--results", type=Path, default=RESULTS, help="folder for the tables and the cell cache")
+    parser.add_argument("--fresh", action="store_true", help="ignore the cell cache")
+    args = parser.parse_args()
+    unknown = [d for d in args.domains if d not in GT_TASKS]
+    if unknown:
+        sys.exit(f"error: no ground-truth tasks for {unknown}; choose from {', '.join(GT_TASKS)}")
+    torch.set_num_threads(1)
+    start, cpu = time.perf_counter(), time.process_time()
+    cache = Cache(args.results / "ground_truth_cells.json", args.fresh)
+    results = {"setup": {"seeds": args.seeds, "episodes": args.episodes, "preset": args.preset, "steps": args.steps,
+                         "reward_encoder": args.reward_encoder, "expert_pool": args.expert_pool,
+                         "expert_skip": args.expert_skip, "k": K},
+               "skipped": {}, "domains": {}}
+    for domain in args.domains:
+        reason = blocker(domain, args.data_root, args.reward_encoder)
+        tasks = [t for t in GT_TASKS[domain] if args.tasks is None or t in args.tasks]
+        if reason is None and not tasks:
+            reason = f"none of --tasks {args.tasks} is a ground-truth task of {domain} ({', '.join(GT_TASKS[domain])})"
+        if reason:
+            print(f"NOTE: {domain} skipped: {reason}")
+            results["skipped"][domain] = reason
+            continue
+        results["domains"][domain] = run_domain(domain, tasks, args, cache)
+    results["setup"]["wall_minutes"] = (time.perf_counter() - start) / 60
+    results["setup"]["cpu_minutes"] = (time.process_time() - cpu) / 60
+    args.results.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(args.results / "ground_truth.json", json.dumps(results, indent=1))
+    text = markdown(results, sys.argv[1:])
+    atomic_write_text(args.results / "ground_truth.md", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,129 @@
+"""The chain that works offline: expert clip -> embedding -> imagined clip -> project -> imitate -> return.
+
+Usage: python benchmarks/imagine_chain.py [--domain walker] [--tasks stand walk] [--clips 3] [--episodes 5]
+
+The expert of a task is one rollout of the best policy at hand for it, pi_z of the zero-shot
+reward-inferred z (as in benchmarks/imitation.py); its frames are rendered, so they are held out from
+every model's training data. From each of ``--clips`` windows of the expert episode:
+
+* projected expert: the window's 32 frames (every ``frame_stride`` steps) projected onto the committed
+  frame index and imitated, the reference: what the video prompt itself gives;
+* imagined: the window's clip embedding -> the video model imagines 32 frames -> project -> imitate;
+* mapper (imagination-free): 8 frames every 8 steps from the window start -> embedding -> latent
+  mapper -> z, no video, no projection;
+* random z: a z from the sphere, the floor any method must clear for the fraction to mean something.
+
+Each z's policy is rolled out for ``--episodes`` episodes and scored with the task's true reward. The
+fraction is the method's mean return over the projected expert's. Writes
+benchmarks/results/imagine_chain_<domain>.json, .md and .png (expert clip, its projection, the imagined
+clip, its projection).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from rlzero.artifacts import bfm_dir  # noqa: E402
+from rlzero.data.render import render_physics  # noqa: E402
+from rlzero.evaluate.rollout import rollout  # noqa: E402
+from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
+from rlzero.imagine.inference import Imaginer, frame_strip, load_mapper  # noqa: E402
+from rlzero.imagine.model import ImagineError  # noqa: E402
+from rlzero.pipeline import RLZero  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+
+
+def score(rz: RLZero, z: np.ndarray, task: str, episodes: int) -> float:
+    return rollout(rz.domain, lambda s: rz.model.act(s, z), task=task, episodes=episodes, seed=0).mean
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--domain", default="walker")
+    parser.add_argument("--tasks", nargs="+", default=["stand", "walk"])
+    parser.add_argument("--clips", type=int, default=3, help="windows of each expert episode")
+    parser.add_argument("--episodes", type=int, default=5, help="rollouts per z")
+    parser.add_argument("--seed", type=int, default=777, help="the expert episode's seed")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    rz = RLZero.load(args.domain)
+    data = InferenceData.load(bfm_dir(args.domain) / INFERENCE_FILE)
+    imaginer = Imaginer.load(args.domain)
+    try:
+        mapper = load_mapper(args.domain)
+    except ImagineError as exc:
+        print(f"no mapper ({exc}); its rows are skipped")
+        mapper = None
+    cfg = imaginer.model.cfg
+    mcfg = mapper.cfg if mapper else None
+    span = max(cfg.span, mcfg.clip_frames * mcfg.subsample if mcfg else 0)
+    rng = np.random.default_rng(0)
+    results: dict[str, dict] = {}
+    pictures: list[np.ndarray] = []
+    for task in args.tasks:
+        expert = zero_shot(rz.model, data, task, episodes=1, seed=args.seed)
+        physics = expert.physics[0]
+        starts = np.linspace(100, len(physics) - span - 1, args.clips).round().astype(int)
+        rows = []
+        for s in starts:
+            frames = render_physics(args.domain, physics[s : s + cfg.span : cfg.frame_stride])
+            emb = imaginer.encoder.encode_clips([frames])[0]
+            imagined = imaginer.model.imagine(emb)
+            from_expert, from_imagined = rz.from_video(frames), rz.from_video(imagined)
+            if s == starts[0]:
+                pictures += [frames, from_expert.projection.retrieved_frames, imagined,
+                             from_imagined.projection.retrieved_frames]
+            z = {"projected_expert": from_expert.z, "imagined": from_imagined.z,
+                 "random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
+            if mapper is not None:
+                mframes = render_physics(args.domain, physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample])
+                z["mapper"] = mapper.infer(imaginer.encoder.encode_clips([mframes])[0])
+            row = {"start": int(s), **{k: score(rz, v, task, args.episodes) for k, v in z.items()},
+                   "cos_imagined_vs_projected": float(z["imagined"] @ z["projected_expert"] / len(z["imagined"]))}
+            if "mapper" in z:
+                row["cos_mapper_vs_projected"] = float(z["mapper"] @ z["projected_expert"] / len(z["mapper"]))
+            rows.append(row)
+            print(task, json.dumps(row))
+        ref = float(np.mean([r["projected_expert"] for r in rows]))
+        summary = {"expert_return": expert.mean, "windows": rows}
+        for k in ("projected_expert", "imagined", "mapper", "random_z"):
+            if k in rows[0]:
+                mean = float(np.mean([r[k] for r in rows]))
+                summary[k] = {"mean_return": mean, "fraction_of_projected_expert": mean / ref if ref > 0 else float("nan")}
+        results[task] = summary
+    out = {"domain": args.domain, "episodes": args.episodes, "clips": args.clips, "expert_seed": args.seed,
+           "seconds": round(time.perf_counter() - t0, 1), "results": results}
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"imagine_chain_{args.domain}.json").write_text(json.dumps(out, indent=2))
+    lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
+             f"`python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} --clips "
+             f"{args.clips} --episodes {args.episodes}`: mean return over {args.clips} windows x {args.episodes} "
+             "rollouts; fraction = method / projected expert clip.", "",
+             "| task | expert | projected expert | imagined | fraction | mapper | fraction | random z | fraction |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for task, r in results.items():
+        cells = [f"{r['expert_return']:.1f}", f"{r['projected_expert']['mean_return']:.1f}"]
+        for k in ("imagined", "mapper", "random_z"):
+            cells += ([f"{r[k]['mean_return']:.1f}", f"{r[k]['fraction_of_projected_expert']:.2f}"] if k in r
+                      else ["-", "-"])
+        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+    png = frame_strip(pictures[0], RESULTS / f"imagine_chain_{args.domain}.png", every=4, rows=pictures)
+    lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), first window, every 4th frame: the expert "
+              "clip, its projection, the imagined clip, its projection."]
+    (RESULTS / f"imagine_chain_{args.domain}.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

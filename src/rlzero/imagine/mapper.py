@@ -1,0 +1,226 @@
+"""Imagination-free RLZero: a latent mapper from a clip (or aligned text) embedding straight to z.
+
+Training data (the paper's appendix): roll the FB model out with z drawn uniformly on its sphere, keep
+every ``subsample``-th step, cut each episode into clips of ``clip_frames`` kept frames, embed each clip
+with the video-language encoder, and take as target the z that *imitates* the clip's states,
+z_imit = normalise(mean B(s)), not the z that generated it (many z give one behaviour; the imitation z
+is unique per state distribution). The mapper, a 3-layer MLP (hidden 512), is trained with the negative
+cosine between m(e) and z_imit. Data are generated in chunks of episodes saved as they finish, so a
+killed run resumes at the next chunk.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from safetensors import SafetensorError
+from safetensors.numpy import load_file as load_numpy
+from safetensors.numpy import save_file as save_numpy
+from safetensors.torch import load_file, save_file
+from torch import nn
+from tqdm import tqdm
+
+from ..bfm import FBModel
+from ..data.render import render_physics
+from ..evaluate.rollout import rollout
+from .model import ImagineError
+from .video_encoders import ClipEncoder
+
+FORMAT = "rlzero.mapper"
+FORMAT_VERSION = 1
+CONFIG_FILE = "config.json"
+WEIGHTS_FILE = "model.safetensors"
+
+
+@dataclass
+class MapperConfig:
+    embed_dim: int
+    z_dim: int
+    hidden: int = 512
+    layers: int = 3
+    clip_frames: int = 8
+    subsample: int = 8
+    episodes: int = 64
+    episode_steps: int = 1000
+    chunk_episodes: int = 16
+    lr: float = 1e-3
+    batch_size: int = 256
+    num_steps: int = 3000
+
+    def __post_init__(self) -> None:
+        if self.layers < 2:
+            raise ValueError(f"the mapper needs at least 2 layers, got {self.layers}")
+        if self.clip_frames < 1 or self.subsample < 1:
+            raise ValueError("clip_frames and subsample must be positive")
+        if self.episode_steps // self.subsample < self.clip_frames:
+            raise ValueError(f"an episode of {self.episode_steps} steps subsampled by {self.subsample} holds no clip "
+                             f"of {self.clip_frames} frames")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> MapperConfig:
+        unknown = set(d) - {f.name for f in dataclasses.fields(cls)}
+        if unknown:
+            raise ValueError(f"unknown MapperConfig fields: {sorted(unknown)}")
+        return cls(**d)
+
+
+class LatentMapper(nn.Module):
+    """e -> z on the FB sphere (radius sqrt(z_dim))."""
+
+    def __init__(self, cfg: MapperConfig, domain: str = "", encoder_spec: dict | None = None) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.domain = domain
+        self.encoder_spec = encoder_spec or {}
+        dims = [cfg.embed_dim] + [cfg.hidden] * (cfg.layers - 1)
+        layers: list[nn.Module] = []
+        for i, o in zip(dims[:-1], dims[1:]):
+            layers += [nn.Linear(i, o), nn.ReLU()]
+        self.net = nn.Sequential(*layers, nn.Linear(dims[-1], cfg.z_dim))
+
+    def forward(self, e: torch.Tensor) -> torch.Tensor:
+        return self.net(e)
+
+    @torch.no_grad()
+    def infer(self, embedding: np.ndarray) -> np.ndarray:
+        """z (``[z_dim]``, or ``[n, z_dim]`` for a batch) normalised like every FB z."""
+        e = np.asarray(embedding, dtype=np.float32)
+        if e.shape[-1] != self.cfg.embed_dim or e.ndim not in (1, 2):
+            raise ImagineError(f"embedding has shape {e.shape}; the mapper takes {self.cfg.embed_dim}-d embeddings")
+        z = self(F.normalize(torch.from_numpy(e).reshape(-1, e.shape[-1]), dim=-1))
+        z = (self.cfg.z_dim**0.5 * F.normalize(z, dim=-1)).numpy()
+        return z[0] if e.ndim == 1 else z
+
+    def save(self, path: str | os.PathLike) -> Path:
+        folder = Path(path)
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / (WEIGHTS_FILE + ".tmp")
+        save_file({k: v.detach().contiguous() for k, v in self.state_dict().items()}, str(tmp))
+        os.replace(tmp, folder / WEIGHTS_FILE)
+        meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "encoder": self.encoder_spec,
+                "config": self.cfg.to_dict()}
+        tmp = folder / (CONFIG_FILE + ".tmp")
+        tmp.write_text(json.dumps(meta, indent=2))
+        os.replace(tmp, folder / CONFIG_FILE)
+        return folder
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, *, expected_domain: str | None = None) -> LatentMapper:
+        folder = Path(path)
+        cfg_path, weights_path = folder / CONFIG_FILE, folder / WEIGHTS_FILE
+        if not cfg_path.is_file() or not weights_path.is_file():
+            raise ImagineError(f"{folder}: no latent mapper ({CONFIG_FILE} and {WEIGHTS_FILE} are written by "
+                               "`rlzero train-mapper`)")
+        try:
+            meta = json.loads(cfg_path.read_text())
+            if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
+                raise ValueError(f"format {meta.get('format')!r} v{meta.get('version')}, expected {FORMAT!r} "
+                                 f"v{FORMAT_VERSION}")
+            cfg = MapperConfig.from_dict(meta["config"])
+        except (ValueError, KeyError, TypeError) as err:
+            raise ImagineError(f"{cfg_path}: invalid mapper config: {err}") from err
+        if expected_domain is not None and meta.get("domain") != expected_domain:
+            raise ImagineError(f"{cfg_path}: the mapper is for domain {meta.get('domain')!r}, not {expected_domain!r}")
+        model = cls(cfg, meta.get("domain", ""), meta.get("encoder", {}))
+        try:
+            model.load_state_dict(load_file(str(weights_path)))
+        except (SafetensorError, OSError, RuntimeError) as err:
+            raise ImagineError(f"{weights_path}: does not hold this mapper's weights: {err}") from err
+        return model.eval()
+
+
+def clips_of_episode(frames: np.ndarray, states: np.ndarray, clip_frames: int) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Consecutive, non-overlapping clips of already-subsampled frames and their paired states."""
+    n = len(frames) // clip_frames
+    return ([frames[i * clip_frames : (i + 1) * clip_frames] for i in range(n)],
+            [states[i * clip_frames : (i + 1) * clip_frames] for i in range(n)])
+
+
+def _chunk(model: FBModel, encoder: ClipEncoder, cfg: MapperConfig, episodes: int, seed: int) -> dict[str, np.ndarray]:
+    gen = torch.Generator().manual_seed(seed)
+    z = model.sample_z(episodes, generator=gen)
+    runs = rollout(model.domain, lambda s: model.act(s, z), episodes=episodes, seed=seed, steps=cfg.episode_steps)
+    emb, zimit, zsrc = [], [], []
+    for e in range(episodes):
+        keep = np.arange(0, cfg.episode_steps + 1, cfg.subsample)
+        frames = render_physics(model.domain, runs.physics[e, keep])
+        clip_frames, clip_states = clips_of_episode(frames, runs.states[e, keep], cfg.clip_frames)
+        emb.append(encoder.encode_clips(clip_frames))
+        zimit.append(np.stack([model.imitation_inference(s) for s in clip_states]))
+        zsrc.append(np.repeat(z[e][None], len(clip_frames), 0))
+    return {"embedding": np.concatenate(emb).astype(np.float32), "z_imit": np.concatenate(zimit).astype(np.float32),
+            "z_rollout": np.concatenate(zsrc).astype(np.float32)}
+
+
+def generate_data(model: FBModel, encoder: ClipEncoder, cfg: MapperConfig, out: str | os.PathLike, *, seed: int = 0,
+                  progress: bool = True) -> dict[str, np.ndarray]:
+    """(embedding, z_imit) pairs from random-z rollouts; chunks are saved under ``out`` and reused."""
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    meta = {"domain": model.domain, "encoder": encoder.spec, "config": cfg.to_dict(), "seed": seed}
+    meta_path = folder / "meta.json"
+    if meta_path.exists() and json.loads(meta_path.read_text()) != json.loads(json.dumps(meta)):
+        raise ValueError(f"{folder} holds mapper data of another setting ({meta_path}); choose another --out")
+    meta_path.write_text(json.dumps(meta))
+    parts = []
+    starts = range(0, cfg.episodes, cfg.chunk_episodes)
+    for i, first in enumerate(tqdm(starts, disable=not progress, desc="mapper data", unit="chunk")):
+        path = folder / f"chunk-{i:04d}.safetensors"
+        if not path.exists():
+            n = min(cfg.chunk_episodes, cfg.episodes - first)
+            tmp = path.with_name(f".{path.name}.tmp")
+            save_numpy(_chunk(model, encoder, cfg, n, seed * 100_003 + first), str(tmp))
+            os.replace(tmp, path)
+        parts.append(load_numpy(str(path)))
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
+def cosine_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    return -F.cosine_similarity(pred, target, dim=-1).mean()
+
+
+def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, domain: str = "",
+                 encoder_spec: dict | None = None, seed: int = 0, val_fraction: float = 0.1,
+                 progress: bool = False) -> tuple[LatentMapper, dict[str, float]]:
+    """Fit the mapper on (e, z_imit); returns it and its cosines: validation before and after training, and
+    that of the constant guess (the training targets' mean), the bar a mapper must clear."""
+    if len(embeddings) != len(z) or len(z) < 2:
+        raise ValueError(f"need at least two (embedding, z) pairs of equal count, got {len(embeddings)} and {len(z)}")
+    torch.manual_seed(seed)
+    gen = torch.Generator().manual_seed(seed)
+    perm = torch.randperm(len(z), generator=gen)
+    n_val = max(1, int(val_fraction * len(z)))
+    val, tr = perm[:n_val], perm[n_val:]
+    e = F.normalize(torch.from_numpy(np.asarray(embeddings, np.float32)), dim=-1)
+    zt = torch.from_numpy(np.asarray(z, np.float32))
+    mapper = LatentMapper(cfg, domain, encoder_spec)
+    opt = torch.optim.Adam(mapper.parameters(), lr=cfg.lr)
+
+    def val_cos() -> float:
+        with torch.no_grad():
+            return -float(cosine_loss(mapper(e[val]), zt[val]))
+
+    mean_z = zt[tr].mean(0, keepdim=True).expand(n_val, -1)
+    stats = {"val_cos_start": val_cos(), "val_cos_mean_z": -float(cosine_loss(mean_z, zt[val]))}
+    first = None
+    for _ in tqdm(range(cfg.num_steps), disable=not progress, desc="mapper", unit="step"):
+        idx = tr[torch.randint(len(tr), (min(cfg.batch_size, len(tr)),), generator=gen)]
+        loss = cosine_loss(mapper(e[idx]), zt[idx])
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        first = float(loss.detach()) if first is None else first
+    stats.update({"train_loss_first": first, "train_loss_last": float(loss.detach()), "val_cos_end": val_cos(),
+                  "train_pairs": len(tr), "val_pairs": n_val})
+    return mapper.eval(), stats

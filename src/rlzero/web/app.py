@@ -1,0 +1,145 @@
+"""The HTTP layer: a static page, a JSON API over :class:`Service`, and the request outputs served back.
+
+    GET  /                      the page
+    GET  /api/domains           served domains and their tasks, the upload limit
+    POST /api/video?domain=&task=&filename=   body: the raw video file (size-checked while streaming)
+    POST /api/prompt            {"domain", "prompt", "task"}
+    GET  /outputs/<id>/<file>   what a request wrote
+
+Why FastAPI and a hand-written page rather than Gradio: the page is three videos, a picture and a
+table; raw-body uploads let the server refuse an oversized file while it streams in (Gradio and
+multipart forms spool the whole file first); and a plain page with stable element ids is simple to
+drive from a real browser in the tests.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from fastapi import FastAPI, Request
+from fastapi.responses import FileResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel
+
+from ..bfm import CheckpointError
+from ..pipeline import ArtefactError
+from ..project import EmbeddingError, VideoError
+from .service import MAX_PROMPT_CHARS, Service
+from .uploads import UploadError, check_upload, decode_video, save_stream
+
+STATIC = Path(__file__).parent / "static"
+log = logging.getLogger("rlzero.web")
+
+
+@dataclass
+class WebConfig:
+    """``rlzero serve``'s settings; ``outputs`` None means a fresh temporary folder."""
+
+    domains: tuple[str, ...] = ("walker",)
+    host: str = "127.0.0.1"
+    port: int = 7860
+    max_upload_mb: float = 50.0
+    max_frames: int = 256
+    outputs: Path | None = None
+    seed: int = 0
+
+    @property
+    def max_upload_bytes(self) -> int:
+        return int(self.max_upload_mb * 1e6)
+
+
+class PromptRequest(BaseModel):
+    domain: str
+    prompt: str
+    task: str | None = None
+
+
+def _error(status: int, message: str) -> JSONResponse:
+    return JSONResponse({"error": message}, status_code=status)
+
+
+def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
+    """The app for ``config``; ``service`` defaults to one that loads the committed artefacts."""
+    outputs = config.outputs or Path(tempfile.mkdtemp(prefix="rlzero-web-"))
+    outputs.mkdir(parents=True, exist_ok=True)
+    service = service or Service(config.domains, outputs, seed=config.seed)
+    app = FastAPI(title="RLZero", docs_url=None, redoc_url=None)
+    app.state.service = service
+
+    async def in_worker(rid: str, folder: Path, fn) -> JSONResponse:
+        """Run the pipeline call ``fn`` on the service's worker; every failure becomes a clear JSON error."""
+        try:
+            return JSONResponse(await asyncio.get_running_loop().run_in_executor(service.executor, fn))
+        except Exception as exc:
+            shutil.rmtree(folder, ignore_errors=True)
+            if isinstance(exc, UploadError):
+                return _error(exc.status, str(exc))
+            if isinstance(exc, VideoError):
+                return _error(400, f"the video cannot be used: {exc}")
+            if isinstance(exc, (ArtefactError, EmbeddingError, CheckpointError)):
+                return _error(503, str(exc))
+            log.exception("request %s failed", rid)
+            return _error(500, f"internal error ({type(exc).__name__}: {exc}); see the server's log")
+
+    @app.get("/", include_in_schema=False)
+    async def page() -> FileResponse:
+        return FileResponse(STATIC / "index.html")
+
+    @app.get("/api/domains")
+    async def domains() -> dict:
+        return {"domains": service.describe(), "max_upload_mb": config.max_upload_mb,
+                "max_frames": config.max_frames}
+
+    @app.post("/api/video")
+    async def video(request: Request, domain: str, task: str | None = None, filename: str = "upload.mp4"):
+        name = Path(filename).name or "upload.mp4"
+        declared = request.headers.get("content-length")
+        try:
+            service.check(domain, task or None)
+            suffix = check_upload(name, request.headers.get("content-type", ""),
+                                  int(declared) if declared and declared.isdigit() else None,
+                                  config.max_upload_bytes)
+        except UploadError as exc:
+            return _error(exc.status, str(exc))
+        rid, folder = service.new_folder()
+        path = folder / f"upload{suffix}"
+        try:
+            await save_stream(request.stream(), path, name, config.max_upload_bytes)
+        except UploadError as exc:
+            shutil.rmtree(folder, ignore_errors=True)
+            return _error(exc.status, str(exc))
+
+        def make(rz):
+            start = time.perf_counter()
+            frames = decode_video(path, name, config.max_frames)
+            decoded_s = time.perf_counter() - start
+            result = rz.from_video(frames)
+            result.timings["load_video_s"] += decoded_s
+            return result
+
+        return await in_worker(rid, folder, lambda: service.run(rid, folder, domain, task or None, "video", make))
+
+    @app.post("/api/prompt")
+    async def prompt(body: PromptRequest):
+        text = body.prompt.strip()
+        try:
+            service.check(body.domain, body.task or None)
+            if not text:
+                raise UploadError(400, "the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
+            if len(text) > MAX_PROMPT_CHARS:
+                raise UploadError(400, f"the prompt has {len(text)} characters; keep it under {MAX_PROMPT_CHARS}")
+        except UploadError as exc:
+            return _error(exc.status, str(exc))
+        rid, folder = service.new_folder()
+        return await in_worker(rid, folder, lambda: service.run(
+            rid, folder, body.domain, body.task or None, "prompt", lambda rz: rz.from_prompt(text)))
+
+    app.mount("/outputs", StaticFiles(directory=outputs), name="outputs")
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    return app

@@ -1,0 +1,54 @@
+"""``rlzero serve``: the local web page over the committed artefacts of one or more domains."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+
+def _fail(message: str) -> None:
+    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
+    raise typer.Exit(2)
+
+
+def serve(
+    domains: list[str] = typer.Option([], "--domain", help="domain to serve (repeatable; default: every "
+                                                          "domain whose artefacts exist)"),
+    host: str = typer.Option("127.0.0.1", help="address to bind; 127.0.0.1 keeps the page on this machine"),
+    port: int = typer.Option(7860),
+    max_upload_mb: float = typer.Option(50.0, help="largest video upload accepted (413 above)"),
+    max_frames: int = typer.Option(256, help="most frames a video upload may have"),
+    outputs: Path = typer.Option(None, help="folder for request outputs (default: a new temporary folder)"),
+    seed: int = typer.Option(0, help="seed of the behaviour rollouts"),
+) -> None:
+    """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
+    behaviour videos side by side with the stage timings."""
+    import uvicorn
+
+    from ..envs import DOMAINS
+    from .app import WebConfig, create_app
+    from .service import missing_artefacts
+
+    for d in domains:
+        if d not in DOMAINS:
+            _fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
+        if (why := missing_artefacts(d)) is not None:
+            _fail(why)
+    served = tuple(dict.fromkeys(domains)) or tuple(d for d in DOMAINS if missing_artefacts(d) is None)
+    if not served:
+        _fail("no domain has its artefacts yet; " + missing_artefacts("walker"))
+    if max_upload_mb <= 0 or max_frames <= 0:
+        _fail("--max-upload-mb and --max-frames must be positive")
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        typer.secho(f"warning: --host {host} lets other machines use this page and upload to it",
+                    fg=typer.colors.YELLOW, err=True)
+    config = WebConfig(served, host, port, max_upload_mb, max_frames, outputs, seed)
+    app = create_app(config)
+    typer.echo(f"serving {', '.join(served)} on http://{host}:{port}/ (outputs in {app.state.service.outputs})")
+    uvicorn.run(app, host=host, port=port, log_level="warning")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``serve`` command to the ``rlzero`` app."""
+    app.command("serve")(serve)

@@ -1,0 +1,93 @@
+"""What the page asks for, independent of HTTP: which domains are served, each domain's artefacts
+loaded once (lazily) and reused, and one request turned into an output folder and a JSON answer.
+
+All pipeline work runs on one worker thread: requests queue instead of fighting over two cores, and
+MuJoCo's rendering contexts stay on the thread that made them.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import uuid
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from ..artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
+from ..envs import get_domain
+from ..pipeline import Result, RLZero, write_outputs
+from .uploads import UploadError
+
+# files of an output folder the page shows, by the role it shows them in
+FILES = {"query": "query.mp4", "imagined": "imagined.mp4", "projected": "projected.mp4",
+         "projection": "projection.png", "behaviour": "behaviour.mp4", "z": "z.safetensors",
+         "summary": "summary.json"}
+MAX_PROMPT_CHARS = 500
+
+
+def missing_artefacts(domain: str) -> str | None:
+    """Why ``domain`` cannot be served (naming the command that makes what is missing), or None."""
+    if not (bfm_dir(domain) / "config.json").exists():
+        return missing_bfm_message(domain)
+    if not (index_dir(domain) / "manifest.json").exists():
+        return missing_index_message(domain)
+    return None
+
+
+class Service:
+    """The served domains, their loaded pipelines, and the folder where request outputs go."""
+
+    def __init__(self, domains: tuple[str, ...], outputs: Path, *, seed: int = 0,
+                 loader: Callable[[str], RLZero] = RLZero.load) -> None:
+        self.domains = domains
+        self.outputs = outputs
+        self.seed = seed
+        self._loader = loader
+        self._loaded: dict[str, RLZero] = {}
+        self._load_lock = threading.Lock()
+        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rlzero-pipeline")
+
+    def describe(self) -> list[dict]:
+        return [{"name": d, "tasks": list(get_domain(d).spec.tasks), "loaded": d in self._loaded}
+                for d in self.domains]
+
+    def check(self, domain: str, task: str | None) -> None:
+        if domain not in self.domains:
+            raise UploadError(400, f"unknown domain {domain!r}; this server serves: {', '.join(self.domains)}")
+        if task and task not in get_domain(domain).spec.tasks:
+            raise UploadError(400, f"unknown task {task!r} for {domain}; known: "
+                                   f"{', '.join(get_domain(domain).spec.tasks)}")
+
+    def pipeline(self, domain: str) -> tuple[RLZero, float]:
+        """The domain's pipeline and the seconds it took to load now (0 when it was loaded before)."""
+        with self._load_lock:
+            if domain in self._loaded:
+                return self._loaded[domain], 0.0
+            start = time.perf_counter()
+            self._loaded[domain] = self._loader(domain)
+            return self._loaded[domain], time.perf_counter() - start
+
+    def new_folder(self) -> tuple[str, Path]:
+        rid = uuid.uuid4().hex[:12]
+        folder = self.outputs / rid
+        folder.mkdir(parents=True)
+        return rid, folder
+
+    def run(self, rid: str, folder: Path, domain: str, task: str | None, kind: str,
+            make: Callable[[RLZero], Result], extra_timings: dict[str, float] | None = None) -> dict:
+        """Load (once), ``make`` the policy, roll it out and write the outputs; the page's JSON answer."""
+        rz, load_s = self.pipeline(domain)
+        result = make(rz)
+        result.timings.update(extra_timings or {})
+        summary = write_outputs(result, folder, task=task, seed=self.seed)
+        timings = summary["timings_s"]
+        policy_stages = ("imagine", "load_video", "project", "imitate")
+        return {
+            "id": rid, "kind": kind, "domain": domain, "task": task, "return": summary["return"],
+            "frames": summary["frames"], "similarity": {k: summary["similarity"][k] for k in ("mean", "min")},
+            "timings_s": timings, "load_artefacts_s": round(load_s, 4),
+            "policy_latency_s": round(sum(timings.get(s, 0.0) for s in policy_stages), 4),
+            "files": {role: f"/outputs/{rid}/{name}" for role, name in FILES.items()
+                      if name in summary["outputs"]},
+        }

@@ -1,0 +1,90 @@
+"""The errors a user of `rlzero imitate / prompt / serve` meets: one line on stderr, exit code 2, naming
+the problem and what to do (the command that makes a missing artefact, what a prompt needs)."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+from rlzero.artifacts import REPO_ARTIFACTS
+from rlzero.cli import app
+from rlzero.pipeline import ArtefactError, RLZero
+
+REFERENCE = str(REPO_ARTIFACTS / "walker" / "demo" / "reference.mp4")
+
+
+def _run(*args: str):
+    result = CliRunner().invoke(app, list(args))
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1, result.stderr
+    return result.stderr
+
+
+@pytest.fixture
+def no_artefacts(tmp_path, monkeypatch):
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
+    return tmp_path
+
+
+@pytest.fixture
+def model_only(tmp_path, monkeypatch):
+    """Artefacts with the walker FB model but no frame index."""
+    (tmp_path / "walker").mkdir()
+    os.symlink(REPO_ARTIFACTS / "walker" / "bfm", tmp_path / "walker" / "bfm")
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
+    return tmp_path
+
+
+@pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
+def test_unknown_domain(command):
+    err = _run(*command, "--domain", "humanoidx")
+    assert "unknown domain 'humanoidx'; choose one of: walker, cheetah, quadruped, stickman" in err
+
+
+@pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
+def test_missing_model_names_the_commands_that_make_it(no_artefacts, command):
+    err = _run(*command, "--domain", "walker")
+    assert f"no trained FB model for walker at {no_artefacts / 'walker' / 'bfm'}" in err
+    assert "`rlzero collect --domain walker" in err and "`rlzero train --domain walker" in err
+
+
+@pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
+def test_missing_index_names_the_command_that_makes_it(model_only, command):
+    err = _run(*command, "--domain", "walker")
+    assert f"no frame index for walker at {model_only / 'walker' / 'index'}" in err
+    assert "`rlzero publish-index --dataset data/walker-rnd" in err
+
+
+def test_serve_with_no_domain_ready_says_what_to_make(no_artefacts):
+    err = _run("serve")
+    assert err.startswith("error: no domain has its artefacts yet; no trained FB model for walker")
+
+
+def test_prompt_without_text_encoder_says_what_to_do(tmp_path):
+    """A real process: exit code 2 and the pipeline's own message, which names a command to run; no traceback."""
+    with pytest.raises(ArtefactError) as raised:
+        RLZero.load("walker").from_prompt("do lunges")
+    r = subprocess.run([sys.executable, "-m", "rlzero.cli", "prompt", "do lunges", "--domain", "walker",
+                        "--out", str(tmp_path / "o")], capture_output=True, text=True)
+    assert (r.returncode, r.stdout, r.stderr) == (2, "", f"error: {raised.value}\n")
+    assert "`rlzero " in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_empty_prompt():
+    assert "the prompt is empty" in _run("prompt", "  ", "--domain", "walker")
+
+
+def test_broken_video_names_the_file_and_reason_without_ffmpegs_log(tmp_path):
+    broken = tmp_path / "broken.mp4"
+    broken.write_bytes(b"\0" * 500)
+    err = _run("imitate", str(broken), "--domain", "walker")
+    assert err.startswith(f"error: cannot read {broken} as a video or image sequence") and "no moov atom" in err
+    assert "ffmpeg version" not in err
+
+
+def test_missing_video_file(tmp_path):
+    err = _run("imitate", str(tmp_path / "nowhere.mp4"), "--domain", "walker")
+    assert err == f"error: {tmp_path / 'nowhere.mp4'} does not exist\n"

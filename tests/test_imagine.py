@@ -1,0 +1,379 @@
+"""The imagine step on tiny models: clip encoders, the video model, its trainer, the latent mapper, the CLI."""
+
+import importlib.util
+import json
+import shutil
+import textwrap
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+import torch
+from typer.testing import CliRunner
+
+from _tiny import tiny_dataset
+from rlzero.cli import app
+from rlzero.data.store import DatasetError
+from rlzero.encoders import EncoderError
+from rlzero.imagine import ImagineConfig, ImagineError, ImagineModel, make_clip_encoder, preset
+from rlzero.imagine.clips import ClipSet, build_clip_set, clip_starts, split_episodes
+from rlzero.imagine.inference import Imaginer, video_clip
+from rlzero.imagine.mapper import LatentMapper, MapperConfig, clips_of_episode, train_mapper
+from rlzero.imagine.model import time_onehot
+from rlzero.imagine.trainer import CHECKPOINT_FILE, ImagineLearner, train
+from rlzero.imagine.video_encoders import InternVideo2Encoder, PooledFrameEncoder
+
+torch.set_num_threads(1)  # tiny models: one thread is fastest, and the machine is shared
+
+L = 40  # steps per tiny episode
+TINY = dict(clip_length=8, frame_stride=2, start_every=2, deter=16, stoch=4, hidden=16, ensemble=2, cond_dim=8,
+            depth=4, top_mult=2, aligner_hidden=8, batch_size=2, decode_frames=4, lr=3e-3)
+
+
+def tiny_cfg(dim: int, **kw) -> ImagineConfig:
+    return preset("cpu", dim, **{**TINY, **kw})
+
+
+@pytest.fixture(scope="module")
+def walker(tmp_path_factory):
+    return tiny_dataset(tmp_path_factory.mktemp("imagine") / "walker", "walker", episodes=3, length=L)
+
+
+@pytest.fixture(scope="module")
+def pixels():
+    return make_clip_encoder("pixels", size=4)
+
+
+@pytest.fixture(scope="module")
+def trained(walker, pixels, tmp_path_factory):
+    """A tiny model trained a few steps by the real trainer, saved in its run folder."""
+    run = tmp_path_factory.mktemp("run")
+    model = train(tiny_cfg(pixels.dim), walker, pixels, run, holdout=1, steps=4, checkpoint_every=2, log_every=2,
+                  eval_every=2, progress=False)
+    return run, model
+
+
+def _synthetic_clips(n: int = 4, t: int = 8) -> ClipSet:
+    """Squares moving left to right on a plain background, one colour per clip."""
+    frames = np.zeros((n, t, 64, 64, 3), np.uint8)
+    for i in range(n):
+        for j in range(t):
+            frames[i, j, 20:40, 4 + 6 * j : 24 + 6 * j] = [60 * i + 40, 200 - 40 * i, 120]
+    emb = np.eye(n, 16, dtype=np.float32)
+    return ClipSet(list(range(n)), frames, np.arange(n), np.zeros(n, int), emb, t, 1)
+
+
+def test_presets_build_and_check_their_fields():
+    assert sum(p.numel() for p in ImagineModel(preset("paper", 768)).parameters()) > 40e6  # the paper's ~43M
+    assert ImagineConfig(embed_dim=8).span == 63
+    with pytest.raises(ValueError, match="clip_length"):
+        ImagineConfig(embed_dim=8, clip_length=1)
+    with pytest.raises(ValueError, match="multiple of frame_stride"):
+        ImagineConfig(embed_dim=8, frame_stride=2, start_every=3)
+    with pytest.raises(ValueError, match="unknown ImagineConfig"):
+        ImagineConfig.from_dict({"embed_dim": 8, "clip_len": 32})
+    with pytest.raises(ValueError, match="unknown imagine preset"):
+        preset("gpu", 8)
+
+
+def test_training_steps_lower_the_loss_on_synthetic_clips():
+    clips = _synthetic_clips()
+    learner = ImagineLearner(tiny_cfg(16, batch_size=4, decode_frames=0), domain="walker", encoder_spec={})
+    losses = [learner.update(*learner.sample(clips)) for _ in range(40)]
+    first = np.mean([m["imagine_mse"] for m in losses[:5]])
+    last = np.mean([m["imagine_mse"] for m in losses[-5:]])
+    assert last < 0.6 * first
+    assert np.mean([m["loss"] for m in losses[-5:]]) < np.mean([m["loss"] for m in losses[:5]])
+
+
+def test_imagine_gives_uint8_clips_and_the_clock_wraps_at_the_clip_length(trained, pixels, walker):
+    _, model = trained
+    e = pixels.encode_clips([walker.frames(0, 16)[::2]])[0]
+    clip = model.imagine(e)
+    assert clip.shape == (8, 64, 64, 3) and clip.dtype == np.uint8
+    assert model.imagine(np.stack([e, e])).shape == (2, 8, 64, 64, 3)
+    assert model.imagine(e, steps=20).shape == (20, 64, 64, 3)
+    hot = time_onehot(20, 8)
+    assert torch.equal(hot[3], hot[11]) and hot[:8].argmax(1).tolist() == list(range(8))
+    with pytest.raises(ImagineError, match="48-d embeddings"):
+        model.imagine(np.ones(5, np.float32))
+    with pytest.raises(ImagineError, match="NaN"):
+        model.imagine(np.full(48, np.nan, np.float32))
+
+
+def test_save_load_round_trip_gives_identical_outputs(trained, pixels, walker, tmp_path):
+    _, model = trained
+    model.save(tmp_path / "m")
+    loaded = ImagineModel.load(tmp_path / "m", expected_domain="walker")
+    clip = walker.frames(0, 16)[::2]
+    e = pixels.encode_clips([clip])[0]
+    np.testing.assert_array_equal(model.imagine(e), loaded.imagine(e))
+    np.testing.assert_array_equal(model.imagine(e, text=True), loaded.imagine(e, text=True))
+    np.testing.assert_array_equal(model.reconstruct(clip, e), loaded.reconstruct(clip, e))
+    assert loaded.encoder_spec == pixels.spec
+    with pytest.raises(ImagineError, match="for domain 'walker', not 'cheetah'"):
+        ImagineModel.load(tmp_path / "m", expected_domain="cheetah")
+    (tmp_path / "m" / "model.safetensors").write_bytes(b"broken")
+    with pytest.raises(ImagineError, match="unreadable or truncated"):
+        ImagineModel.load(tmp_path / "m")
+    with pytest.raises(ImagineError, match="config.json: missing"):
+        ImagineModel.load(tmp_path / "nothing")
+
+
+def test_resume_after_an_interrupted_run_reaches_the_same_state(walker, pixels, tmp_path):
+    cfg = tiny_cfg(pixels.dim)
+    kw = dict(holdout=1, checkpoint_every=2, log_every=1, eval_every=2, progress=False)
+    straight = train(cfg, walker, pixels, tmp_path / "a", steps=4, **kw)
+    train(cfg, walker, pixels, tmp_path / "b", steps=2, **kw)
+    with open(tmp_path / "b" / "log.csv", "a") as f:  # a row a killed run wrote after its last checkpoint
+        f.write("3,1,1,1,1,1,1,1\n")
+    resumed = train(cfg, walker, pixels, tmp_path / "b", steps=4, **kw)
+    for (k, a), b in zip(straight.state_dict().items(), resumed.state_dict().values()):
+        assert torch.equal(a, b), k
+    assert (tmp_path / "a" / "log.csv").read_text() .count("\n") == (tmp_path / "b" / "log.csv").read_text().count("\n")
+    a = torch.load(tmp_path / "a" / CHECKPOINT_FILE, weights_only=True)["learner"]["optimizer"]["state"]
+    b = torch.load(tmp_path / "b" / CHECKPOINT_FILE, weights_only=True)["learner"]["optimizer"]["state"]
+    assert all(torch.equal(a[i]["exp_avg"], b[i]["exp_avg"]) for i in a)
+    with pytest.raises(ValueError, match="different config"):
+        train(tiny_cfg(pixels.dim, lr=1e-2), walker, pixels, tmp_path / "b", steps=5, **kw)
+
+
+def test_clips_never_cross_episodes_and_reuse_nothing_stale(walker, pixels, tmp_path):
+    cfg = tiny_cfg(pixels.dim, clip_length=6, frame_stride=3, start_every=3)
+    clips = build_clip_set(walker, pixels, [0, 2], cfg, cache=tmp_path)
+    assert clip_starts(L, cfg).tolist() == list(range(0, L - cfg.span + 1, 3))
+    assert len(clips) == 2 * len(clip_starts(L, cfg))
+    for i in range(len(clips)):
+        ep = clips.episodes[clips.clip_episode[i]]
+        steps = clips.steps(i)
+        assert steps.max() < L and np.all(np.diff(steps) == 3)
+        np.testing.assert_array_equal(clips.clip(i), walker.frames(ep * L, (ep + 1) * L)[steps])
+    direct = pixels.encode_clips([clips.clip(i) for i in range(len(clips))])
+    np.testing.assert_allclose(clips.embeddings, direct, atol=1e-5)
+    assert len(list(tmp_path.glob("ep*.npy"))) == 2  # cached per episode, reused on the next build
+    np.testing.assert_array_equal(build_clip_set(walker, pixels, [0, 2], cfg, cache=tmp_path).embeddings,
+                                  clips.embeddings)
+    with pytest.raises(DatasetError, match="shorter than one clip"):
+        build_clip_set(walker, pixels, [0], tiny_cfg(pixels.dim, clip_length=32), cache=None)
+    assert split_episodes([0, 1, 2, 5], 2) == ([0, 1], [2, 5])
+    with pytest.raises(DatasetError, match="render more"):
+        split_episodes([0, 1], 2)
+
+
+def test_pooled_embeddings_from_the_datasets_saved_frames_match_fresh_ones(walker, tmp_path):
+    from rlzero.project.embeddings import build_embeddings
+
+    enc = make_clip_encoder("pixels", size=8)
+    copy = tmp_path / "ds"
+    shutil.copytree(walker.root, copy)
+    from rlzero.data.store import Dataset
+
+    ds = Dataset.open(copy)
+    build_embeddings(ds, enc.frame_encoder)
+    cfg = tiny_cfg(enc.dim)
+    saved = build_clip_set(ds, enc, [1], cfg)
+    fresh = enc.encode_clips([saved.clip(i) for i in range(len(saved))])
+    np.testing.assert_allclose(saved.embeddings, fresh, atol=2e-3)  # float16 storage
+
+
+def test_pooling_is_the_mean_of_unit_frame_embeddings():
+    rng = np.random.default_rng(0)
+    emb = rng.normal(size=(10, 4)).astype(np.float32)
+    pooled = PooledFrameEncoder.pool(emb, np.array([0, 3, 6]), 4)
+    expected = emb[3:7].mean(0) / np.linalg.norm(emb[3:7].mean(0))
+    np.testing.assert_allclose(pooled[1], expected, atol=1e-6)
+    with pytest.raises(ValueError, match="do not fit"):
+        PooledFrameEncoder.pool(emb, np.array([8]), 4)
+
+
+def test_encoders_fail_clearly_without_weights(tmp_path):
+    with pytest.raises(EncoderError, match="cannot download from the hub.*local folder"):
+        make_clip_encoder("siglip", model="google/siglip-not-cached-here")
+    with pytest.raises(EncoderError, match="not a local model folder"):
+        make_clip_encoder("internvideo2", model=str(tmp_path / "missing"))
+    with pytest.raises(EncoderError, match="needs the local folder"):
+        make_clip_encoder("internvideo2")
+    with pytest.raises(EncoderError, match="unknown clip encoder"):
+        make_clip_encoder("viclap")
+    with pytest.raises(EncoderError, match="no text tower"):
+        make_clip_encoder("pixels").encode_text(["walk"])
+
+
+_TINY_IV2 = textwrap.dedent('''
+    import torch
+    from transformers import PretrainedConfig, PreTrainedModel
+
+    class TinyIV2Config(PretrainedConfig):
+        model_type = "tiny_iv2"
+
+        def __init__(self, dim=6, vocab=32, **kw):
+            super().__init__(**kw)
+            self.dim, self.vocab = dim, vocab
+
+    class TinyIV2(PreTrainedModel):
+        config_class = TinyIV2Config
+
+        def __init__(self, config):
+            super().__init__(config)
+            self.vision = torch.nn.Linear(3, config.dim)
+            self.text = torch.nn.Embedding(config.vocab, config.dim)
+            self.post_init()
+
+        def get_vid_feat(self, frames):
+            assert frames.dim() == 5 and frames.shape[2] == 3
+            return self.vision(frames.mean(dim=(1, 3, 4)))
+
+        def get_txt_feat(self, text):
+            ids = torch.tensor([ord(c) % self.config.vocab for c in text])
+            return self.text(ids).mean(0, keepdim=True)
+''')
+
+
+@pytest.fixture(scope="module")
+def tiny_internvideo2(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("iv2") / "tiny-iv2"
+    folder.mkdir()
+    (folder / "modeling_tiny_iv2.py").write_text(_TINY_IV2)
+    spec = importlib.util.spec_from_file_location("modeling_tiny_iv2", folder / "modeling_tiny_iv2.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    cfg = mod.TinyIV2Config(auto_map={"AutoConfig": "modeling_tiny_iv2.TinyIV2Config",
+                                      "AutoModel": "modeling_tiny_iv2.TinyIV2"})
+    mod.TinyIV2(cfg).save_pretrained(folder)
+    return folder
+
+
+def test_internvideo2_loader_runs_remote_code_from_a_local_folder(tiny_internvideo2, walker):
+    enc = make_clip_encoder("internvideo2", model=str(tiny_internvideo2), num_frames=4, image_size=16)
+    assert isinstance(enc, InternVideo2Encoder) and enc.dim == 6 and enc.has_text
+    clips = [walker.frames(0, 10), walker.frames(10, 13)]  # a short clip repeats frames to num_frames
+    emb = enc.encode_clips(clips)
+    np.testing.assert_allclose(np.linalg.norm(emb, axis=1), 1, atol=1e-5)
+    text = enc.encode_text(["walk", "lie down"])
+    assert text.shape == (2, 6) and not np.allclose(text[0], text[1])
+    assert enc.spec["config"] == {"model": str(tiny_internvideo2), "num_frames": 4, "image_size": 16}
+
+
+def test_text_prompts_go_through_the_aligner_with_a_text_encoder(walker, tmp_path, tiny_internvideo2):
+    enc = make_clip_encoder("internvideo2", model=str(tiny_internvideo2), num_frames=4, image_size=16)
+    model = ImagineModel(tiny_cfg(enc.dim), "walker", enc.spec).eval()
+    imaginer = Imaginer(model, enc)
+    text = imaginer.embed_text("walk")
+    np.testing.assert_array_equal(imaginer.from_text("walk"), model.imagine(text, text=True))
+    assert not np.array_equal(model.imagine(text, text=True), model.imagine(text))
+    np.testing.assert_allclose(np.linalg.norm(imaginer.aligned_text("walk")), 1, atol=1e-5)
+    with pytest.raises(ImagineError, match="empty"):
+        imaginer.embed_text("  ")
+
+
+def test_video_prompts_are_cut_like_training_clips(walker):
+    frames = walker.frames(0, 30)
+    clip = video_clip(list(frames), clip_length=8, frame_stride=2)
+    np.testing.assert_array_equal(clip, frames[:16:2])
+    assert video_clip(frames[:5], 8, 2).shape == (3, 64, 64, 3)
+    big = np.repeat(np.repeat(frames[:4], 2, axis=1), 2, axis=2)  # 128x128 is resized to 64x64
+    assert video_clip(big, 8, 1).shape == (4, 64, 64, 3)
+
+
+def test_cli_imagines_from_a_video_and_explains_what_it_cannot_do(trained, walker, tmp_path):
+    run, _ = trained
+    ref = tmp_path / "ref.mp4"
+    iio.imwrite(ref, walker.frames(40, 60), fps=20)
+    runner = CliRunner()
+    res = runner.invoke(app, ["imagine", "--video", str(ref), "--domain", "walker", "--model-dir", str(run / "model"),
+                              "--out", str(tmp_path / "out")])
+    assert res.exit_code == 0, res.output
+    assert len(iio.imread(tmp_path / "out" / "imagined.mp4")) == 8
+    assert iio.imread(tmp_path / "out" / "strip.png").shape[0] == 64
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["frames"] == 8
+    res = runner.invoke(app, ["imagine", "walk like a human", "--domain", "walker", "--model-dir", str(run / "model")])
+    assert res.exit_code == 2 and "no text tower" in res.output
+    res = runner.invoke(app, ["imagine", "--video", str(ref), "--domain", "cheetah", "--model-dir", str(run / "model")])
+    assert res.exit_code == 2 and "not 'cheetah'" in res.output
+    res = runner.invoke(app, ["imagine", "--domain", "walker", "--model-dir", str(run / "model")])
+    assert res.exit_code == 2 and "either a text PROMPT or --video" in res.output
+
+
+def test_missing_artefact_names_the_command(monkeypatch, tmp_path):
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
+    with pytest.raises(ImagineError, match="rlzero train-imagine --dataset data/walker-rnd"):
+        Imaginer.load("walker")
+    from rlzero.imagine.inference import load_mapper
+
+    with pytest.raises(ImagineError, match="rlzero train-mapper --domain walker"):
+        load_mapper("walker")
+
+
+def test_cli_trains_and_publishes(walker, tmp_path, monkeypatch):
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path / "artifacts"))
+    sets = [x for k, v in TINY.items() for x in ("--set", f"{k}={v}")]
+    res = CliRunner().invoke(app, ["train-imagine", "--dataset", str(walker.root), "--encoder", "pixels",
+                                   "--out", str(tmp_path / "run"), "--steps", "2", "--holdout", "1", "--publish",
+                                   "--quiet", *sets])
+    assert res.exit_code == 0, res.output
+    target = tmp_path / "artifacts" / "walker" / "imagine"
+    assert ImagineModel.load(target, expected_domain="walker").cfg.clip_length == 8
+    assert (target / "train_log.csv").exists() and json.loads((target / "split.json").read_text())["heldout"] == [2]
+    res = CliRunner().invoke(app, ["train-imagine", "--dataset", str(walker.root), "--set", "clip_len=3"])
+    assert res.exit_code == 2 and "expected key=value" in res.output
+
+
+def test_mapper_learns_a_toy_map_and_round_trips(tmp_path):
+    rng = np.random.default_rng(0)
+    e = rng.normal(size=(600, 12)).astype(np.float32)
+    z = np.tanh(e @ rng.normal(size=(12, 5))).astype(np.float32)
+    cfg = MapperConfig(embed_dim=12, z_dim=5, hidden=32, num_steps=300, batch_size=64, lr=3e-3)
+    mapper, stats = train_mapper(cfg, e, z, domain="walker")
+    assert stats["train_loss_last"] < stats["train_loss_first"] - 0.2
+    assert stats["val_cos_end"] > max(stats["val_cos_start"], stats["val_cos_mean_z"]) + 0.2
+    out = mapper.infer(e[:3])
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), np.sqrt(5), rtol=1e-5)
+    mapper.save(tmp_path / "m")
+    np.testing.assert_array_equal(LatentMapper.load(tmp_path / "m", expected_domain="walker").infer(e[:3]), out)
+    with pytest.raises(ImagineError, match="12-d embeddings"):
+        mapper.infer(np.ones(3))
+    with pytest.raises(ValueError, match="holds no clip"):
+        MapperConfig(embed_dim=1, z_dim=1, episode_steps=40, subsample=8, clip_frames=8)
+    frames, states = np.arange(20), np.arange(20) * 10
+    f, s = clips_of_episode(frames, states, 8)
+    assert len(f) == 2 and f[1].tolist() == list(range(8, 16)) and s[1].tolist() == [10 * i for i in range(8, 16)]
+
+
+def test_mapper_data_come_from_random_z_rollouts_and_the_cli_publishes(tmp_path, monkeypatch):
+    from rlzero.bfm import FBConfig, FBModel
+    from rlzero.imagine.mapper import generate_data
+
+    fb = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8), "walker").eval()
+    fb.save(tmp_path / "bfm")
+    enc = make_clip_encoder("pixels", size=2)
+    cfg = MapperConfig(embed_dim=enc.dim, z_dim=4, episodes=3, episode_steps=16, subsample=2, clip_frames=4,
+                       chunk_episodes=2)
+    data = generate_data(fb, enc, cfg, tmp_path / "data", progress=False)
+    assert data["embedding"].shape == (3 * 2, enc.dim) and data["z_imit"].shape == (6, 4)  # 9 kept frames -> 2 clips
+    np.testing.assert_allclose(np.linalg.norm(data["z_imit"], axis=1), 2.0, rtol=1e-5)
+    assert len(list((tmp_path / "data").glob("chunk-*.safetensors"))) == 2
+    again = generate_data(fb, enc, cfg, tmp_path / "data", progress=False)  # reused, not regenerated
+    np.testing.assert_array_equal(again["z_imit"], data["z_imit"])
+    with pytest.raises(ValueError, match="another setting"):
+        generate_data(fb, enc, MapperConfig(**{**cfg.to_dict(), "episodes": 4}), tmp_path / "data", progress=False)
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path / "artifacts"))
+    res = CliRunner().invoke(app, ["train-mapper", "--domain", "walker", "--encoder", "pixels", "--bfm",
+                                   str(tmp_path / "bfm"), "--episodes", "2", "--episode-steps", "64", "--steps", "5",
+                                   "--out", str(tmp_path / "run"), "--publish", "--quiet"])
+    assert res.exit_code == 0, res.output
+    mapper = LatentMapper.load(tmp_path / "artifacts" / "walker" / "imagine" / "mapper", expected_domain="walker")
+    assert mapper.cfg.clip_frames == 8 and mapper.cfg.subsample == 8 and mapper.cfg.hidden == 512
+
+
+def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_models():
+    from rlzero.artifacts import artifacts_root
+    from rlzero.pipeline import ArtefactError, RLZero
+
+    rz = RLZero.load("walker")
+    result = rz.from_video_prompt(artifacts_root() / "walker" / "demo" / "reference.mp4")
+    assert result.imagined.shape == (32, 64, 64, 3) and result.imagined.dtype == np.uint8
+    assert list(result.timings)[:2] == ["imagine_s", "load_video_s"]
+    assert result.projection.states.shape == (32, 24)
+    assert result.policy.act(result.projection.states[0]).shape == (6,)
+    with pytest.raises(ArtefactError, match="no text tower"):
+        rz.from_prompt("walk like a human")

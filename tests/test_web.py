@@ -1,0 +1,157 @@
+"""The web page end to end: `rlzero serve` on the committed walker artefacts, driven by Debian's
+Chromium (headless, through Playwright), plus the HTTP limits a browser cannot easily show."""
+
+import http.client
+import json
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import pytest
+from playwright.sync_api import expect, sync_playwright
+
+from rlzero.artifacts import REPO_ARTIFACTS
+from rlzero.pipeline import ArtefactError, RLZero
+
+REFERENCE = REPO_ARTIFACTS / "walker" / "demo" / "reference.mp4"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    outputs = tmp_path_factory.mktemp("web-outputs")
+    port = _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "rlzero.cli", "serve", "--port", str(port), "--domain", "walker",
+                             "--max-upload-mb", "1", "--outputs", str(outputs)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 30
+    while True:
+        try:
+            urllib.request.urlopen(url + "/api/domains", timeout=1)
+            break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                pytest.fail(f"rlzero serve did not start: {proc.communicate()[0]}")
+            time.sleep(0.2)
+    yield url, outputs
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def page(server):
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("Debian's chromium is not installed; `make system` installs it")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_page()
+        page.goto(server[0])
+        expect(page.locator("#domain option")).to_have_text(["walker"])
+        yield page
+        browser.close()
+
+
+def test_video_upload_shows_three_videos_timings_and_return(server, page):
+    url, outputs = server
+    page.set_input_files("#video-file", str(REFERENCE))
+    page.click("#video-go")
+    expect(page.locator("#results")).to_be_visible(timeout=45_000)
+    expect(page.locator("#error")).to_be_hidden()
+    for video in ("#query-video", "#projected-video", "#behaviour-video"):  # served and decoded by the browser
+        page.wait_for_function(f"document.querySelector('{video}').videoWidth > 0", timeout=10_000)
+    page.wait_for_function("document.querySelector('#projection-image').naturalWidth > 0")
+    stages = page.locator("#timings tbody tr").evaluate_all("rows => rows.map(r => r.dataset.stage)")
+    assert {"load_video", "project", "imitate", "rollout"} <= set(stages)
+    assert all(float(t) >= 0 for t in page.locator("#timings tbody td:last-child").all_inner_texts())
+    assert page.inner_text("#return").endswith("on stand")
+    assert 0 <= float(page.inner_text("#return").split()[0]) <= 1000
+    assert page.inner_text("#query-caption") == "Query"
+    summary_url = page.get_attribute("#summary-link", "href")
+    summary = json.loads(urllib.request.urlopen(url + summary_url).read())
+    assert summary["frames"] == 32 and summary["task"] == "stand"
+    folder = outputs / summary_url.split("/")[2]
+    assert {p.name for p in folder.iterdir()} >= {"behaviour.mp4", "query.mp4", "projected.mp4", "projection.png",
+                                                  "z.safetensors", "summary.json"}
+
+
+def test_non_video_and_broken_video_show_the_problem(page, tmp_path):
+    notes = tmp_path / "notes.txt"
+    notes.write_text("not a video")
+    page.set_input_files("#video-file", str(notes))
+    page.click("#video-go")
+    expect(page.locator("#error")).to_contain_text("'notes.txt' is not a video")
+    expect(page.locator("#results")).to_be_hidden()  # the previous test's answer is not left beside the error
+    broken = tmp_path / "broken.mp4"
+    broken.write_bytes(b"\0" * 2000)
+    page.set_input_files("#video-file", str(broken))
+    page.click("#video-go")
+    expect(page.locator("#error")).to_contain_text("'broken.mp4' could not be decoded as a video", timeout=20_000)
+    too_big = tmp_path / "big.mp4"
+    too_big.write_bytes(b"\0" * 1_500_000)
+    page.set_input_files("#video-file", str(too_big))
+    page.click("#video-go")
+    expect(page.locator("#error")).to_contain_text("big.mp4 is 1.5 MB; this server accepts videos up to 1 MB")
+
+
+def test_prompt_shows_the_pipelines_own_error(page):
+    with pytest.raises(ArtefactError) as raised:
+        RLZero.load("walker").from_prompt("do lunges")
+    page.fill("#prompt", "do lunges")
+    page.click("#prompt-go")
+    expect(page.locator("#error")).to_have_text(str(raised.value), timeout=20_000)
+
+
+def _post(url: str, path: str, body, headers: dict) -> tuple[int, dict]:
+    host, port = url.removeprefix("http://").split(":")
+    conn = http.client.HTTPConnection(host, int(port), timeout=30)
+    conn.request("POST", path, body=body, headers=headers, encode_chunked="Content-Length" not in headers)
+    response = conn.getresponse()
+    return response.status, json.loads(response.read())
+
+
+def test_upload_limits_and_bad_requests_over_http(server):
+    url, outputs = server
+    before = set(outputs.iterdir())
+    declared = _post(url, "/api/video?domain=walker&filename=a.mp4", b"\0" * 1_200_000,
+                     {"Content-Type": "video/mp4", "Content-Length": "1200000"})
+    assert declared == (413, {"error": "'a.mp4' is 1.2 MB; this server accepts videos up to 1.0 MB "
+                                       "(rlzero serve --max-upload-mb)"})
+    status, answer = _post(url, "/api/video?domain=walker&filename=a.mp4", (b"\0" * 100_000 for _ in range(15)),
+                           {"Content-Type": "video/mp4"})  # chunked: no declared size, cut off while streaming
+    assert status == 413 and "larger than 1.0 MB" in answer["error"]
+    status, answer = _post(url, "/api/video?domain=walker&filename=a.mp4", REFERENCE.read_bytes(),
+                           {"Content-Type": "text/html", "Content-Length": str(REFERENCE.stat().st_size)})
+    assert status == 400 and "text/html, which is not a video type" in answer["error"]
+    status, answer = _post(url, "/api/video?domain=humanoidx&filename=a.mp4", b"x", {"Content-Length": "1"})
+    assert status == 400 and answer["error"].startswith("unknown domain 'humanoidx'")
+    body = json.dumps({"domain": "walker", "prompt": "  "})
+    status, answer = _post(url, "/api/prompt", body, {"Content-Type": "application/json",
+                                                      "Content-Length": str(len(body))})
+    assert status == 400 and "the prompt is empty" in answer["error"]
+    assert set(outputs.iterdir()) == before  # refused requests leave no folders behind
+
+
+def test_decoding_an_upload_caps_its_frames(tmp_path):
+    import numpy as np
+
+    from rlzero.evaluate.video import write_video
+    from rlzero.web.uploads import UploadError, decode_video
+
+    clip = write_video(tmp_path / "clip.mp4", np.zeros((12, 64, 64, 3), np.uint8), upscale=1)
+    assert len(decode_video(clip, "clip.mp4", max_frames=12)) == 12
+    with pytest.raises(UploadError, match="'clip.mp4' has more than 5 frames; send a short clip") as raised:
+        decode_video(clip, "clip.mp4", max_frames=5)
+    assert raised.value.status == 400
