@@ -61,7 +61,7 @@ def main() -> None:
     data = InferenceData.load(bfm_dir(args.domain) / INFERENCE_FILE)
     imaginer = Imaginer.load(args.domain)
     try:
-        mapper = load_mapper(args.domain)
+        mapper = load_mapper(args.domain, rz.model)
     except ImagineError as exc:
         print(f"no mapper ({exc}); its rows are skipped")
         mapper = None

@@ -9,8 +9,10 @@ then ``--repeats`` requests are timed and the median of each stage is reported:
   video -> policy latency the issue bounds (<= 1 s with an index of >= 100k frames);
 * ``frames``: reading the retrieved dataset frames for the side-by-side picture (not needed by the
   policy, so outside the latency);
-* ``imagine`` and prompt -> policy: timed once ``RLZero.from_prompt`` works; until then the reason it
-  does not is recorded.
+* video prompt -> policy: ``RLZero.from_video_prompt`` (embed the clip, imagine the domain's version,
+  project and imitate the imagined frames), the same median over ``--repeats``;
+* text prompt -> policy: timed once ``RLZero.from_prompt`` works (it needs a text-video encoder); until
+  then the reason it does not is recorded.
 
     python benchmarks/latency.py --dataset data/walker-rnd --encoder pixels --kind exact --kind ivf
 
@@ -73,6 +75,19 @@ def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: 
         print(f"  {name:>10}: median {1000 * s['median']:8.1f} ms  "
               f"(min {1000 * s['min']:.1f}, max {1000 * s['max']:.1f})")
     try:
+        rz.from_video_prompt(video)
+        vp_runs = []
+        for _ in range(repeats):
+            t = rz.from_video_prompt(video).timings
+            t["policy_s"] = sum(t[f"{s}_s"] for s in ("imagine", *POLICY_STAGES))
+            vp_runs.append(t)
+        vp = median_stages(vp_runs)
+        video_prompt = {"status": "ok", "stages_s": {k: {m: round(v, 4) for m, v in s.items()} for k, s in vp.items()}}
+        print(f"  video prompt -> policy: median {1000 * vp['policy']['median']:.1f} ms "
+              f"(imagine {1000 * vp['imagine']['median']:.1f} ms)")
+    except ArtefactError as exc:
+        video_prompt = {"status": "pending", "reason": str(exc)}
+    try:
         start = time.perf_counter()
         rz.from_prompt(prompt)
         prompt_result = {"status": "ok", "seconds": time.perf_counter() - start}
@@ -84,7 +99,7 @@ def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: 
             "stages_s": {k: {m: round(v, 4) for m, v in s.items()} for k, s in stages.items()},
             "policy_latency_median_s": round(stages["policy"]["median"], 4),
             "meets_target": stages["policy"]["median"] <= TARGET_S and rows >= TARGET_ROWS,
-            "prompt": prompt_result}
+            "video_prompt": video_prompt, "prompt": prompt_result}
 
 
 def write_markdown(report: dict, path: Path) -> None:
@@ -109,8 +124,13 @@ def write_markdown(report: dict, path: Path) -> None:
         met = "yes" if r["meets_target"] else ("no" if r["index_rows"] >= TARGET_ROWS else "index < 100k: pending")
         lines.append(f"| {r['kind']} | {r['index_rows']:,} | {ms['load_video']} | {ms['project']} | {ms['imitate']} | "
                      f"**{ms['policy']}** | {ms.get('frames', '-')} | {r['cold_load_s']} | {met} |")
+    for r in report["results"]:
+        vp = r["video_prompt"]
+        lines += ["", f"Video prompt -> policy ({r['kind']}): " + (
+            f"**{1000 * vp['stages_s']['policy']['median']:.1f} ms** median, of which imagine "
+            f"{1000 * vp['stages_s']['imagine']['median']:.1f} ms" if vp["status"] == "ok" else f"pending ({vp['reason']})")]
     prompt = report["results"][0]["prompt"]
-    lines += ["", "Prompt -> policy: " + (f"{prompt['seconds']:.2f} s" if prompt["status"] == "ok"
+    lines += ["", "Text prompt -> policy: " + (f"{prompt['seconds']:.2f} s" if prompt["status"] == "ok"
                                           else f"pending ({prompt['reason']})")]
     atomic_write_text(path, "\n".join(lines) + "\n")
 

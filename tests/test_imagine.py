@@ -298,10 +298,12 @@ def test_missing_artefact_names_the_command(monkeypatch, tmp_path):
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
     with pytest.raises(ImagineError, match="rlzero train-imagine --dataset data/walker-rnd"):
         Imaginer.load("walker")
+    from rlzero.bfm import FBConfig, FBModel
     from rlzero.imagine.inference import load_mapper
 
+    fb = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8), "walker")
     with pytest.raises(ImagineError, match="rlzero train-mapper --domain walker"):
-        load_mapper("walker")
+        load_mapper("walker", fb)
 
 
 def test_cli_trains_and_publishes(walker, tmp_path, monkeypatch):
@@ -361,8 +363,12 @@ def test_mapper_data_come_from_random_z_rollouts_and_the_cli_publishes(tmp_path,
                                    str(tmp_path / "bfm"), "--episodes", "2", "--episode-steps", "64", "--steps", "5",
                                    "--out", str(tmp_path / "run"), "--publish", "--quiet"])
     assert res.exit_code == 0, res.output
-    mapper = LatentMapper.load(tmp_path / "artifacts" / "walker" / "imagine" / "mapper", expected_domain="walker")
+    published = tmp_path / "artifacts" / "walker" / "imagine" / "mapper"
+    mapper = LatentMapper.load(published, expected_domain="walker", bfm=fb)
     assert mapper.cfg.clip_frames == 8 and mapper.cfg.subsample == 8 and mapper.cfg.hidden == 512
+    other = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8), "walker")
+    with pytest.raises(ImagineError, match="another FB model"):
+        LatentMapper.load(published, expected_domain="walker", bfm=other.eval())
 
 
 def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_models():

@@ -84,7 +84,7 @@ def test_clear_errors(artefacts, tmp_path):
     with pytest.raises(ArtefactError, match="rlzero publish-index"):
         RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
     rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
-    with pytest.raises(ArtefactError, match="Pass a video"):
+    with pytest.raises(ArtefactError, match="no text tower|rlzero train-imagine"):  # no text-video weights here
         rz.from_prompt("do lunges")
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..artifacts import imagine_dir, missing_imagine_message, missing_mapper_message
+from ..bfm import FBModel
 from ..encoders import EncoderError
 from .mapper import LatentMapper
 from .model import CONFIG_FILE, ImagineError, ImagineModel
@@ -38,11 +39,12 @@ def load_model(domain: str, model_dir: str | Path | None = None) -> ImagineModel
     return ImagineModel.load(folder, expected_domain=domain)
 
 
-def load_mapper(domain: str, mapper_dir: str | Path | None = None) -> LatentMapper:
+def load_mapper(domain: str, bfm: FBModel, mapper_dir: str | Path | None = None) -> LatentMapper:
+    """The domain's latent mapper, checked to have been trained against ``bfm``."""
     folder = Path(mapper_dir) if mapper_dir else imagine_dir(domain) / MAPPER_DIR
     if not (folder / CONFIG_FILE).exists() and mapper_dir is None:
         raise ImagineError(missing_mapper_message(domain))
-    return LatentMapper.load(folder, expected_domain=domain)
+    return LatentMapper.load(folder, expected_domain=domain, bfm=bfm)
 
 
 @dataclass

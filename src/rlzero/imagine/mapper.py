@@ -12,6 +12,7 @@ killed run resumes at the next chunk.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import os
 from dataclasses import dataclass
@@ -75,14 +76,24 @@ class MapperConfig:
         return cls(**d)
 
 
-class LatentMapper(nn.Module):
-    """e -> z on the FB sphere (radius sqrt(z_dim))."""
+def bfm_fingerprint(model: FBModel) -> str:
+    """sha256 of the FB model's weights: a mapper's targets are one model's z, meaningless for any other."""
+    digest = hashlib.sha256()
+    for name, tensor in sorted(model.state_dict().items()):
+        digest.update(name.encode())
+        digest.update(tensor.detach().contiguous().numpy().tobytes())
+    return digest.hexdigest()
 
-    def __init__(self, cfg: MapperConfig, domain: str = "", encoder_spec: dict | None = None) -> None:
+
+class LatentMapper(nn.Module):
+    """e -> z on the FB sphere (radius sqrt(z_dim)) of the FB model whose fingerprint is ``bfm``."""
+
+    def __init__(self, cfg: MapperConfig, domain: str = "", encoder_spec: dict | None = None, bfm: str = "") -> None:
         super().__init__()
         self.cfg = cfg
         self.domain = domain
         self.encoder_spec = encoder_spec or {}
+        self.bfm = bfm
         dims = [cfg.embed_dim] + [cfg.hidden] * (cfg.layers - 1)
         layers: list[nn.Module] = []
         for i, o in zip(dims[:-1], dims[1:]):
@@ -109,14 +120,16 @@ class LatentMapper(nn.Module):
         save_file({k: v.detach().contiguous() for k, v in self.state_dict().items()}, str(tmp))
         os.replace(tmp, folder / WEIGHTS_FILE)
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "encoder": self.encoder_spec,
-                "config": self.cfg.to_dict()}
+                "bfm_sha256": self.bfm, "config": self.cfg.to_dict()}
         tmp = folder / (CONFIG_FILE + ".tmp")
         tmp.write_text(json.dumps(meta, indent=2))
         os.replace(tmp, folder / CONFIG_FILE)
         return folder
 
     @classmethod
-    def load(cls, path: str | os.PathLike, *, expected_domain: str | None = None) -> LatentMapper:
+    def load(cls, path: str | os.PathLike, *, expected_domain: str | None = None,
+             bfm: FBModel | None = None) -> LatentMapper:
+        """Load a mapper; with ``bfm``, refuse one trained against another FB model."""
         folder = Path(path)
         cfg_path, weights_path = folder / CONFIG_FILE, folder / WEIGHTS_FILE
         if not cfg_path.is_file() or not weights_path.is_file():
@@ -132,7 +145,10 @@ class LatentMapper(nn.Module):
             raise ImagineError(f"{cfg_path}: invalid mapper config: {err}") from err
         if expected_domain is not None and meta.get("domain") != expected_domain:
             raise ImagineError(f"{cfg_path}: the mapper is for domain {meta.get('domain')!r}, not {expected_domain!r}")
-        model = cls(cfg, meta.get("domain", ""), meta.get("encoder", {}))
+        if bfm is not None and meta.get("bfm_sha256") != bfm_fingerprint(bfm):
+            raise ImagineError(f"{cfg_path}: the mapper was trained against another FB model than the one loaded; "
+                               f"retrain it with `rlzero train-mapper --domain {meta.get('domain')} --publish`")
+        model = cls(cfg, meta.get("domain", ""), meta.get("encoder", {}), meta.get("bfm_sha256", ""))
         try:
             model.load_state_dict(load_file(str(weights_path)))
         except (SafetensorError, OSError, RuntimeError) as err:
@@ -168,7 +184,8 @@ def generate_data(model: FBModel, encoder: ClipEncoder, cfg: MapperConfig, out: 
     """(embedding, z_imit) pairs from random-z rollouts; chunks are saved under ``out`` and reused."""
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    meta = {"domain": model.domain, "encoder": encoder.spec, "config": cfg.to_dict(), "seed": seed}
+    meta = {"domain": model.domain, "encoder": encoder.spec, "config": cfg.to_dict(), "seed": seed,
+            "bfm_sha256": bfm_fingerprint(model)}
     meta_path = folder / "meta.json"
     if meta_path.exists() and json.loads(meta_path.read_text()) != json.loads(json.dumps(meta)):
         raise ValueError(f"{folder} holds mapper data of another setting ({meta_path}); choose another --out")
@@ -191,7 +208,7 @@ def cosine_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 
 
 def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, domain: str = "",
-                 encoder_spec: dict | None = None, seed: int = 0, val_fraction: float = 0.1,
+                 encoder_spec: dict | None = None, bfm: str = "", seed: int = 0, val_fraction: float = 0.1,
                  progress: bool = False) -> tuple[LatentMapper, dict[str, float]]:
     """Fit the mapper on (e, z_imit); returns it and its cosines: validation before and after training, and
     that of the constant guess (the training targets' mean), the bar a mapper must clear."""
@@ -204,7 +221,7 @@ def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, do
     val, tr = perm[:n_val], perm[n_val:]
     e = F.normalize(torch.from_numpy(np.asarray(embeddings, np.float32)), dim=-1)
     zt = torch.from_numpy(np.asarray(z, np.float32))
-    mapper = LatentMapper(cfg, domain, encoder_spec)
+    mapper = LatentMapper(cfg, domain, encoder_spec, bfm)
     opt = torch.optim.Adam(mapper.parameters(), lr=cfg.lr)
 
     def val_cos() -> float:
