@@ -21,6 +21,7 @@ from safetensors.numpy import save_file
 from .artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
 from .bfm import FBModel
 from .data import Dataset
+from .data.store import atomic_write_text
 from .encoders import EncoderError, make_encoder
 from .envs import get_domain
 from .evaluate.video import rollout_frames, write_video
@@ -179,9 +180,7 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "return": float(episode.returns[0]) if task else None,
         "outputs": {name: str(out / name) for name in written},
     }
-    tmp = out / ".summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2))
-    os.replace(tmp, out / "summary.json")
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
     return summary
 
 
