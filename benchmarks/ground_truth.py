@@ -15,14 +15,15 @@ policy exists yet), rendered from its physics.
 
 The clip's episode is in neither RLZero's index nor the baselines' training episodes. Per (method, task,
 seed): the true return of ``--episodes`` rollouts (the same initial states for every method), the
-distribution-matching return of those rollouts (one DMReward per task: projected states vs the FB model's
-sample of the dataset), and the request-time seconds (RLZero: project + imitate; TD3/IQL: similarity
+distribution-matching return of those rollouts (one DMReward per task: projected states vs 100k states
+of the dataset), and the request-time seconds (RLZero: project + imitate; TD3/IQL: similarity
 rewards + training; SMODICE: projection + discriminator + training). RLZero has no training seed: its
 seeds differ only in the rollouts' initial states. Mann-Whitney U (two-sided) compares RLZero with each
 baseline over the pooled episode returns.
 
 Every finished cell is cached in <results>/ground_truth_cells.json: a rerun skips it unless its
-setup (preset, encoder, training episodes, clip, model) changed. Writes ground_truth.json and .md.
+setup (dataset, preset, encoder, clip; for RLZero also the FB model) changed, so a new FB model reruns
+only the RLZero cells. Writes ground_truth.json and .md.
 """
 
 from __future__ import annotations
@@ -44,13 +45,23 @@ from scipy.stats import mannwhitneyu  # noqa: E402
 
 from rlzero.artifacts import bfm_dir, index_dir  # noqa: E402
 from rlzero.data import Dataset  # noqa: E402
-from rlzero.data.store import atomic_write_text  # noqa: E402
-from rlzero.evaluate.baselines import (embedded_transitions, iql_config, similarity_rewards, smodice_config,  # noqa: E402
-                                       standardise, td3_config, train_iql, train_smodice, train_td3, video_query)
+from rlzero.evaluate.baselines import (  # noqa: E402
+    embedded_transitions,
+    iql_config,
+    similarity_rewards,
+    smodice_config,
+    standardise,
+    td3_config,
+    train_iql,
+    train_smodice,
+    train_td3,
+    video_query,
+)
 from rlzero.evaluate.baselines.rewards import embedding_encoder  # noqa: E402
 from rlzero.evaluate.distribution_matching import DMReward  # noqa: E402
 from rlzero.evaluate.experts import ExpertClip, episodes_in, find_expert_clip  # noqa: E402
 from rlzero.evaluate.rollout import rollout  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 from rlzero.project import EmbeddingError, open_embeddings, project_video  # noqa: E402
 
@@ -61,6 +72,7 @@ METHODS = ("rlzero", "td3", "iql", "smodice")
 BASELINES = METHODS[1:]
 EVAL_SEED = 10_000  # rollouts of seed s start from env seeds EVAL_SEED + 100 s + i, shared by all methods
 K = 3  # frames per stack for the similarity reward, as in the paper
+DM_STATES = 100_000  # dataset states (rho) the distribution-matching discriminator sees, drawn with seed 0
 
 
 def crc(obj) -> int:
@@ -124,6 +136,8 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
     if args.steps:
         configs = {m: dataclasses.replace(c, steps=args.steps) for m, c in configs.items()}
     model_crc = file_crc(bfm_dir(domain) / "model.safetensors")
+    states = source.load(keys=("state",))["state"]
+    dm_states = states[np.random.default_rng(0).choice(len(states), min(len(states), DM_STATES), replace=False)]
     print(f"{domain}: RLZero index holds episodes {index_episodes[:3]}..{index_episodes[-1]} of {source.root}; "
           f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
     out = {"index_episodes": index_episodes, "train_episodes": train_episodes, "train_steps": len(data),
@@ -147,10 +161,10 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
         t, c = time.perf_counter(), time.process_time()
         projection = project_video(frames, rz.index, with_frames=False)
         projection_s = (time.perf_counter() - t, time.process_time() - c)
-        dm = DMReward.fit(projection.states, rz.dataset_states, seed=0)
-        common = [clip.summary(), args.episodes, projection.indices.tolist(), model_crc]
+        dm = DMReward.fit(projection.states, dm_states, seed=0)
+        common = [clip.summary(), args.episodes, projection.indices.tolist(), source.manifest.checksums]
         fingerprints = {
-            "rlzero": crc([common, "rlzero", rz.index.embeddings.meta.fingerprint]),
+            "rlzero": crc([common, "rlzero", rz.index.embeddings.meta.fingerprint, model_crc]),
             **{m: crc([common, m, dataclasses.asdict(configs[m]), emb.meta.spec, emb.meta.fingerprint])
                for m in BASELINES},
         }

@@ -36,8 +36,9 @@ import faiss  # noqa: E402
 import torch  # noqa: E402
 
 from rlzero.artifacts import REPO_ARTIFACTS  # noqa: E402
-from rlzero.data.store import Dataset, atomic_write_text  # noqa: E402
+from rlzero.data.store import Dataset
 from rlzero.encoders import make_encoder  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import ArtefactError, RLZero  # noqa: E402
 from rlzero.project import build_index, load_video  # noqa: E402
 

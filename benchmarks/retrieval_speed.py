@@ -29,7 +29,12 @@ import faiss
 import numpy as np
 import torch
 
-from rlzero.project.index import chunked_search, fill_faiss_index, new_faiss_index, read_faiss_index
+from rlzero.project.index import (
+    chunked_search,
+    fill_faiss_index,
+    new_faiss_index,
+    read_faiss_index,
+)
 
 DIM, LATENT, EPISODE, QUERY_LEN, QUERIES = 768, 8, 1000, 32, 8
 RESULTS = Path(__file__).parent / "results"
@@ -112,7 +117,7 @@ def measure_faiss(kind: str, data: np.ndarray, truth: np.ndarray, chunked_s: flo
         out["M"], out["ef_construction"] = index.hnsw.nb_neighbors(1), index.hnsw.efConstruction
     if kind == "ivf":
         out["nlist"] = index.nlist
-    del index
+    index = None  # unmap before deleting the file
     path.unlink()
     gc.collect()
     return out

@@ -115,7 +115,7 @@ def test_bad_inputs_are_refused_with_clear_errors():
     policy = train_iql(data, iql_config(steps=1, **SMALL))
     with pytest.raises(ValueError, match=r"states must be \(2,\) or \(n, 2\)"):
         policy(np.zeros((4, 3)))
-    with pytest.raises(ValueError, match="unknown TD3Config preset"):
+    with pytest.raises(ValueError, match="unknown TD3 preset"):
         td3_config("huge")
     with pytest.raises(ValueError, match="unknown divergence"):
         smodice_config(divergence="tv")

@@ -155,3 +155,20 @@ def test_decoding_an_upload_caps_its_frames(tmp_path):
     with pytest.raises(UploadError, match="'clip.mp4' has more than 5 frames; send a short clip") as raised:
         decode_video(clip, "clip.mp4", max_frames=5)
     assert raised.value.status == 400
+
+
+def test_service_keeps_only_the_newest_request_folders(tmp_path):
+    import os
+
+    from rlzero.web.service import Service
+
+    (tmp_path / "notes").mkdir()  # not a request folder: never deleted
+    service = Service(("walker",), tmp_path, keep_outputs=2, loader=lambda d: pytest.fail("nothing is loaded"))
+    made = []
+    for i in range(4):
+        rid, folder = service.new_folder()
+        os.utime(folder, ns=(i * 10**9, i * 10**9))  # distinct ages, whatever the clock's resolution
+        made.append(folder)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["notes", made[2].name, made[3].name])
+    assert Service(("walker",), tmp_path, keep_outputs=0).new_folder()[1].exists()
+    assert len([p for p in tmp_path.iterdir()]) == 4

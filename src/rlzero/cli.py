@@ -187,10 +187,9 @@ def train(
         return {t: zero_shot(model, inference, t, episodes=eval_episodes, seed=10_000).mean
                 for t in inference.rewards}
 
-    model = run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
-                seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
-                eval_fn=evaluate if eval_every else None,
-                eval_every=eval_every or None)
+    run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
+        seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
+        eval_fn=evaluate if eval_every else None, eval_every=eval_every or None)
     if publish:
         _publish_run(out, domain)
     typer.echo(f"model in {out / 'model'}")
@@ -392,10 +391,13 @@ def _inference_beside(model_dir: Path) -> Path:
 
 
 from .project.cli import register as _register_project
+
 _register_project(app)
 from .imagine.cli import register as _register_imagine
+
 _register_imagine(app)
 from .web.cli import register as _register_web
+
 _register_web(app)
 
 if __name__ == "__main__":

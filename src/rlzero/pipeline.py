@@ -10,26 +10,31 @@ The command line (`rlzero imitate`, `rlzero prompt`) and the demo are thin shell
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from safetensors.numpy import save_file
 
 from .artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
 from .bfm import FBModel
 from .data import Dataset
-from .data.store import atomic_write_text
 from .encoders import EncoderError, make_encoder
 from .envs import get_domain
 from .evaluate.video import rollout_frames, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
+from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imitate import Policy, infer_z
-from .project import Projection, ProjectionIndex, load_video, project_video, retrieved_frames, side_by_side
+from .project import (
+    Projection,
+    ProjectionIndex,
+    load_video,
+    project_video,
+    retrieved_frames,
+    side_by_side,
+)
 
 DEFAULT_ENCODER = "pixels"
 
@@ -185,6 +190,4 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
 
 
 def _save_z(z: np.ndarray, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    save_file({"z": z.astype("float32")}, str(tmp))
-    os.replace(tmp, path)
+    save_tensors(path, {"z": z.astype("float32")})

@@ -6,13 +6,14 @@ rebuild its networks without importing the training code.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+from rlzero.configs import Config, from_preset
+
 
 @dataclass
-class FBConfig:
+class FBConfig(Config):
     """Everything needed to build and train an FB agent.
 
     Layer counts are hidden layers along one input-to-output path. F and the actor start with two
@@ -67,18 +68,6 @@ class FBConfig:
         if not 0.0 <= self.target_momentum <= 1.0:
             raise ValueError("target_momentum must lie in [0, 1]")
 
-    def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> FBConfig:
-        """Build from a dict, rejecting unknown keys so a typo or a newer format fails loudly."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise ValueError(f"unknown FBConfig fields: {sorted(unknown)}")
-        return cls(**d)
-
 
 PRESETS: dict[str, dict[str, Any]] = {
     # Table "Hyperparameters for zero-shot RL with FB" of the paper (runs at ~2 steps/s on 2 CPU cores).
@@ -102,7 +91,4 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 def preset(name: str, obs_dim: int, action_dim: int, **overrides: Any) -> FBConfig:
     """A named preset for the given dimensions, with any field overridden by keyword."""
-    if name not in PRESETS:
-        raise ValueError(f"unknown FB preset {name!r}; choose one of {sorted(PRESETS)}")
-    fields = {**PRESETS[name], **overrides}
-    return FBConfig(obs_dim=obs_dim, action_dim=action_dim, **fields)
+    return from_preset(FBConfig, PRESETS, name, "FB", obs_dim=obs_dim, action_dim=action_dim, **overrides)

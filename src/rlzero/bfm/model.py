@@ -7,23 +7,24 @@ never the training code, so serving a policy cannot drag in optimisers or the da
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
 from torch import nn
 
 from rlzero.bfm.config import FBConfig
 from rlzero.bfm.networks import Actor, BackwardMap, ForwardMap, ObsNormalizer, project_z
+from rlzero.files import (
+    CONFIG_FILE,
+    load_model_weights,
+    read_model_folder,
+    save_model_folder,
+)
 
 FORMAT = "rlzero.fb"
 FORMAT_VERSION = 1
-CONFIG_FILE = "config.json"
-WEIGHTS_FILE = "model.safetensors"
 
 ArrayLike = np.ndarray | torch.Tensor
 
@@ -137,38 +138,18 @@ class FBModel(nn.Module):
     # ---- persistence -----------------------------------------------------------------------------
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write ``config.json`` and ``model.safetensors``, each atomically (temp file, then rename)."""
-        folder = Path(path)
-        folder.mkdir(parents=True, exist_ok=True)
+        """Write ``model.safetensors`` then ``config.json``, each atomically."""
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "config": self.cfg.to_dict()}
-        tmp = folder / (WEIGHTS_FILE + ".tmp")
-        save_file({k: v.detach().contiguous() for k, v in self.state_dict().items()}, str(tmp))
-        os.replace(tmp, folder / WEIGHTS_FILE)
-        tmp = folder / (CONFIG_FILE + ".tmp")
-        tmp.write_text(json.dumps(meta, indent=2))
-        os.replace(tmp, folder / CONFIG_FILE)
-        return folder
+        return save_model_folder(path, meta, self)
 
     @classmethod
     def load(
         cls, path: str | os.PathLike, *, expected_domain: str | None = None, expected_obs_dim: int | None = None
     ) -> FBModel:
         """Load a saved model; every failure raises :class:`CheckpointError` naming the file at fault."""
-        folder = Path(path)
-        cfg_path, weights_path = folder / CONFIG_FILE, folder / WEIGHTS_FILE
-        if not cfg_path.is_file():
-            raise CheckpointError(f"{cfg_path}: missing (is {folder} an FB model folder?)")
-        if not weights_path.is_file():
-            raise CheckpointError(f"{weights_path}: missing")
-        try:
-            meta = json.loads(cfg_path.read_text())
-            if meta.get("format") != FORMAT:
-                raise ValueError(f"format is {meta.get('format')!r}, expected {FORMAT!r}")
-            if meta.get("version") != FORMAT_VERSION:
-                raise ValueError(f"version {meta.get('version')!r} is not supported (expected {FORMAT_VERSION})")
-            cfg = FBConfig.from_dict(meta["config"])
-        except (ValueError, KeyError, TypeError) as err:
-            raise CheckpointError(f"{cfg_path}: invalid FB model config: {err}") from err
+        meta, cfg = read_model_folder(path, fmt=FORMAT, version=FORMAT_VERSION, error=CheckpointError,
+                                      what="FB model", parse=lambda m: FBConfig.from_dict(m["config"]))
+        cfg_path = Path(path) / CONFIG_FILE
         domain = str(meta.get("domain", ""))
         if expected_domain is not None and domain != expected_domain:
             raise CheckpointError(f"{cfg_path}: checkpoint is for domain {domain!r}, not {expected_domain!r}")
@@ -176,23 +157,6 @@ class FBModel(nn.Module):
             raise CheckpointError(
                 f"{cfg_path}: checkpoint expects observations of dimension {cfg.obs_dim}, not {expected_obs_dim}"
             )
-        try:
-            tensors = load_file(str(weights_path))
-        except (SafetensorError, OSError, ValueError) as err:
-            raise CheckpointError(f"{weights_path}: unreadable or truncated safetensors file: {err}") from err
         model = cls(cfg, domain)
-        expected = model.state_dict()
-        missing = sorted(set(expected) - set(tensors))
-        unexpected = sorted(set(tensors) - set(expected))
-        wrong = [
-            f"{k}: file {tuple(tensors[k].shape)} vs config {tuple(v.shape)}"
-            for k, v in expected.items()
-            if k in tensors and tensors[k].shape != v.shape
-        ]
-        if missing or unexpected or wrong:
-            raise CheckpointError(
-                f"{weights_path} does not match {cfg_path}: "
-                f"missing {missing[:5]}, unexpected {unexpected[:5]}, shape mismatches {wrong[:5]}"
-            )
-        model.load_state_dict(tensors)
+        load_model_weights(model, path, CheckpointError)
         return model.eval()

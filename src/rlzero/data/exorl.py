@@ -16,7 +16,8 @@ import numpy as np
 from tqdm import tqdm
 
 from ..envs import get_domain, make
-from .store import Dataset, DatasetError, atomic_write_bytes
+from ..files import atomic_write_bytes
+from .store import Dataset, DatasetError
 
 EXORL_KEYS = ("observation", "action", "reward", "discount", "physics")
 

@@ -12,7 +12,6 @@ above 0.5); one per 4 steps at lr 3e-4 gave 7-13% within the first 60k steps.
 from __future__ import annotations
 
 import copy
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Protocol
@@ -20,6 +19,8 @@ from typing import Protocol
 import numpy as np
 import torch
 from torch import nn
+
+from ..files import atomic_path
 
 
 class Explorer(Protocol):
@@ -221,9 +222,8 @@ class RNDExplorer(nn.Module):
             "opt_critic": self.opt_critic.state_dict(),
             "generator": self.generator.get_state(),
         }
-        tmp = path.with_name(f".{path.name}.tmp")
-        torch.save(payload, tmp)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            torch.save(payload, tmp)
 
     def load(self, path: Path) -> int:
         payload = torch.load(path, weights_only=True)

@@ -15,7 +15,6 @@ written after it is cut away. Checksums per episode catch truncated or corrupted
 from __future__ import annotations
 
 import json
-import os
 import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -24,6 +23,7 @@ import numpy as np
 import zarr
 
 from ..envs import FRAME_SIZE
+from ..files import atomic_write_text
 
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
@@ -53,20 +53,6 @@ class Manifest:
     @property
     def num_steps(self) -> int:
         return self.num_episodes * self.episode_length
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write via a temporary file in the same folder, fsync, then rename over the target."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())
 
 
 def episode_checksum(arrays: dict[str, np.ndarray]) -> int:

@@ -6,7 +6,6 @@ are defined here as URLB defines them (same constants), on top of the suite's ow
 
 from __future__ import annotations
 
-import numpy as np
 from dm_control.rl import control
 from dm_control.suite import cheetah, common, quadruped, walker
 from dm_control.utils import rewards

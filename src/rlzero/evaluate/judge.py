@@ -20,7 +20,6 @@ import math
 import os
 import random
 import re
-import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -31,6 +30,8 @@ from typing import Any
 
 import imageio.v3 as iio
 import numpy as np
+
+from ..files import atomic_write_text
 
 OPENAI_BASE_URL = "https://api.openai.com/v1"
 DEFAULT_MODEL = "gpt-4o"  # the paper's judge
@@ -286,14 +287,7 @@ def _content_text(raw: bytes, url: str) -> str:
 
 def _write_atomic(path: Path, entry: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(entry, f)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    atomic_write_text(path, json.dumps(entry))
 
 
 __all__ = ["Judge", "JudgeAuthError", "JudgeConfig", "JudgeConfigError", "JudgeError", "Verdict", "parse_answer",

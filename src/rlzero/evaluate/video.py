@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 
 from ..data.render import render_physics
+from ..files import atomic_path
 
 
 def rollout_frames(domain: str, physics: np.ndarray, *, stride: int = 2, limit: int = 500) -> np.ndarray:
@@ -21,10 +21,9 @@ def write_video(path: str | Path, frames: np.ndarray, fps: int = 20, upscale: in
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     big = np.repeat(np.repeat(frames, upscale, axis=1), upscale, axis=2)
-    tmp = path.with_name(f".tmp-{path.name}")
-    if path.suffix == ".gif":
-        imageio.mimwrite(tmp, big, format="GIF", duration=1000 / fps, loop=0)
-    else:
-        imageio.mimwrite(tmp, big, format="FFMPEG", fps=fps, macro_block_size=1)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        if path.suffix == ".gif":
+            imageio.mimwrite(tmp, big, format="GIF", duration=1000 / fps, loop=0)
+        else:
+            imageio.mimwrite(tmp, big, format="FFMPEG", fps=fps, macro_block_size=1)
     return path

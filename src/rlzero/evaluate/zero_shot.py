@@ -16,6 +16,7 @@ from safetensors.numpy import load_file, save_file
 from ..bfm import CheckpointError, FBModel
 from ..data import Dataset
 from ..envs import make
+from ..files import atomic_path
 from .rollout import Rollouts, rollout
 
 INFERENCE_FILE = "inference.safetensors"
@@ -43,9 +44,8 @@ class InferenceData:
         return cls(data["next_state"][keep].astype(np.float32), rewards)
 
     def save(self, path: Path) -> None:
-        tmp = path.with_name(f".{path.name}.tmp")
-        save_file({"states": self.states, **{f"reward/{t}": r for t, r in self.rewards.items()}}, str(tmp))
-        tmp.replace(path)
+        with atomic_path(path) as tmp:
+            save_file({"states": self.states, **{f"reward/{t}": r for t, r in self.rewards.items()}}, str(tmp))
 
     @classmethod
     def load(cls, path: Path) -> InferenceData:

@@ -9,15 +9,16 @@ the paper.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
+
+from ..configs import Config, from_preset
 
 FRAME_SIZE = 64
 
 
 @dataclass
-class ImagineConfig:
+class ImagineConfig(Config):
     """Everything needed to build and train the imagination model.
 
     ``depth`` sets the conv channels ``depth * (1, 2, 4, top_mult)`` of the 64x64 encoder and decoder. Clips are
@@ -76,18 +77,6 @@ class ImagineConfig:
         """Dataset steps one clip covers."""
         return (self.clip_length - 1) * self.frame_stride + 1
 
-    def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ImagineConfig:
-        """Build from a dict, rejecting unknown keys so a typo or a newer format fails loudly."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise ValueError(f"unknown ImagineConfig fields: {sorted(unknown)}")
-        return cls(**d)
-
 
 PRESETS: dict[str, dict[str, Any]] = {
     # ~43M parameters with a 768-d (InternVideo2-sized) embedding, the size the paper quotes.
@@ -113,6 +102,4 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 def preset(name: str, embed_dim: int, **overrides: Any) -> ImagineConfig:
     """A named preset for an encoder of ``embed_dim``, with any field overridden by keyword."""
-    if name not in PRESETS:
-        raise ValueError(f"unknown imagine preset {name!r}; choose one of {sorted(PRESETS)}")
-    return ImagineConfig(embed_dim=embed_dim, **{**PRESETS[name], **overrides})
+    return from_preset(ImagineConfig, PRESETS, name, "imagine", embed_dim=embed_dim, **overrides)

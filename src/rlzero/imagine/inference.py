@@ -16,6 +16,7 @@ import numpy as np
 from ..artifacts import imagine_dir, missing_imagine_message, missing_mapper_message
 from ..bfm import FBModel
 from ..encoders import EncoderError
+from ..files import atomic_path
 from .mapper import LatentMapper
 from .model import CONFIG_FILE, ImagineError, ImagineModel
 from .video_encoders import ClipEncoder, clip_encoder_from_spec
@@ -105,7 +106,6 @@ def frame_strip(frames: np.ndarray, path: str | Path, every: int = 4, rows: list
             canvas[r * (h + gap) : r * (h + gap) + h, c * (w + gap) : c * (w + gap) + w] = clip[t]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".tmp-{path.name}")
-    iio.imwrite(tmp, canvas, extension=".png")
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, canvas, extension=".png")
     return path

@@ -11,38 +11,41 @@ killed run resumes at the next chunk.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
 import torch.nn.functional as F
-from safetensors import SafetensorError
 from safetensors.numpy import load_file as load_numpy
 from safetensors.numpy import save_file as save_numpy
-from safetensors.torch import load_file, save_file
 from torch import nn
 from tqdm import tqdm
 
 from ..bfm import FBModel
+from ..configs import Config
 from ..data.render import render_physics
 from ..evaluate.rollout import rollout
+from ..files import (
+    CONFIG_FILE,
+    atomic_path,
+    atomic_write_text,
+    load_model_weights,
+    read_model_folder,
+    save_model_folder,
+)
 from .model import ImagineError
 from .video_encoders import ClipEncoder
 
 FORMAT = "rlzero.mapper"
 FORMAT_VERSION = 1
-CONFIG_FILE = "config.json"
-WEIGHTS_FILE = "model.safetensors"
 
 
 @dataclass
-class MapperConfig:
+class MapperConfig(Config):
     embed_dim: int
     z_dim: int
     hidden: int = 512
@@ -64,16 +67,6 @@ class MapperConfig:
         if self.episode_steps // self.subsample < self.clip_frames:
             raise ValueError(f"an episode of {self.episode_steps} steps subsampled by {self.subsample} holds no clip "
                              f"of {self.clip_frames} frames")
-
-    def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> MapperConfig:
-        unknown = set(d) - {f.name for f in dataclasses.fields(cls)}
-        if unknown:
-            raise ValueError(f"unknown MapperConfig fields: {sorted(unknown)}")
-        return cls(**d)
 
 
 def bfm_fingerprint(model: FBModel) -> str:
@@ -114,45 +107,25 @@ class LatentMapper(nn.Module):
         return z[0] if e.ndim == 1 else z
 
     def save(self, path: str | os.PathLike) -> Path:
-        folder = Path(path)
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = folder / (WEIGHTS_FILE + ".tmp")
-        save_file({k: v.detach().contiguous() for k, v in self.state_dict().items()}, str(tmp))
-        os.replace(tmp, folder / WEIGHTS_FILE)
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "encoder": self.encoder_spec,
                 "bfm_sha256": self.bfm, "config": self.cfg.to_dict()}
-        tmp = folder / (CONFIG_FILE + ".tmp")
-        tmp.write_text(json.dumps(meta, indent=2))
-        os.replace(tmp, folder / CONFIG_FILE)
-        return folder
+        return save_model_folder(path, meta, self)
 
     @classmethod
     def load(cls, path: str | os.PathLike, *, expected_domain: str | None = None,
              bfm: FBModel | None = None) -> LatentMapper:
         """Load a mapper; with ``bfm``, refuse one trained against another FB model."""
-        folder = Path(path)
-        cfg_path, weights_path = folder / CONFIG_FILE, folder / WEIGHTS_FILE
-        if not cfg_path.is_file() or not weights_path.is_file():
-            raise ImagineError(f"{folder}: no latent mapper ({CONFIG_FILE} and {WEIGHTS_FILE} are written by "
-                               "`rlzero train-mapper`)")
-        try:
-            meta = json.loads(cfg_path.read_text())
-            if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
-                raise ValueError(f"format {meta.get('format')!r} v{meta.get('version')}, expected {FORMAT!r} "
-                                 f"v{FORMAT_VERSION}")
-            cfg = MapperConfig.from_dict(meta["config"])
-        except (ValueError, KeyError, TypeError) as err:
-            raise ImagineError(f"{cfg_path}: invalid mapper config: {err}") from err
+        meta, cfg = read_model_folder(path, fmt=FORMAT, version=FORMAT_VERSION, error=ImagineError,
+                                      what="latent mapper", hint="`rlzero train-mapper` writes one",
+                                      parse=lambda m: MapperConfig.from_dict(m["config"]))
+        cfg_path = Path(path) / CONFIG_FILE
         if expected_domain is not None and meta.get("domain") != expected_domain:
             raise ImagineError(f"{cfg_path}: the mapper is for domain {meta.get('domain')!r}, not {expected_domain!r}")
         if bfm is not None and meta.get("bfm_sha256") != bfm_fingerprint(bfm):
             raise ImagineError(f"{cfg_path}: the mapper was trained against another FB model than the one loaded; "
                                f"retrain it with `rlzero train-mapper --domain {meta.get('domain')} --publish`")
         model = cls(cfg, meta.get("domain", ""), meta.get("encoder", {}), meta.get("bfm_sha256", ""))
-        try:
-            model.load_state_dict(load_file(str(weights_path)))
-        except (SafetensorError, OSError, RuntimeError) as err:
-            raise ImagineError(f"{weights_path}: does not hold this mapper's weights: {err}") from err
+        load_model_weights(model, path, ImagineError)
         return model.eval()
 
 
@@ -189,16 +162,16 @@ def generate_data(model: FBModel, encoder: ClipEncoder, cfg: MapperConfig, out: 
     meta_path = folder / "meta.json"
     if meta_path.exists() and json.loads(meta_path.read_text()) != json.loads(json.dumps(meta)):
         raise ValueError(f"{folder} holds mapper data of another setting ({meta_path}); choose another --out")
-    meta_path.write_text(json.dumps(meta))
+    atomic_write_text(meta_path, json.dumps(meta))
     parts = []
     starts = range(0, cfg.episodes, cfg.chunk_episodes)
     for i, first in enumerate(tqdm(starts, disable=not progress, desc="mapper data", unit="chunk")):
         path = folder / f"chunk-{i:04d}.safetensors"
         if not path.exists():
             n = min(cfg.chunk_episodes, cfg.episodes - first)
-            tmp = path.with_name(f".{path.name}.tmp")
-            save_numpy(_chunk(model, encoder, cfg, n, seed * 100_003 + first), str(tmp))
-            os.replace(tmp, path)
+            chunk = _chunk(model, encoder, cfg, n, seed * 100_003 + first)
+            with atomic_path(path) as tmp:
+                save_numpy(chunk, str(tmp))
         parts.append(load_numpy(str(path)))
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 

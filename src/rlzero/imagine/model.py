@@ -13,7 +13,6 @@ encoder's spec) and ``model.safetensors``.
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -21,17 +20,19 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F
-from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
 from torch import nn
 
+from ..files import (
+    CONFIG_FILE,
+    load_model_weights,
+    read_model_folder,
+    save_model_folder,
+)
 from .aligner import Aligner
 from .config import FRAME_SIZE, ImagineConfig
 
 FORMAT = "rlzero.imagine"
 FORMAT_VERSION = 1
-CONFIG_FILE = "config.json"
-WEIGHTS_FILE = "model.safetensors"
 
 
 class ImagineError(RuntimeError):
@@ -238,54 +239,23 @@ class ImagineModel(nn.Module):
     # ---- persistence -----------------------------------------------------------------------------
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write ``model.safetensors`` then ``config.json``, each atomically (temp file, then rename)."""
-        folder = Path(path)
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = folder / (WEIGHTS_FILE + ".tmp")
-        save_file({k: v.detach().contiguous() for k, v in self.state_dict().items()}, str(tmp))
-        os.replace(tmp, folder / WEIGHTS_FILE)
+        """Write ``model.safetensors`` then ``config.json``, each atomically."""
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "encoder": self.encoder_spec,
                 "config": self.cfg.to_dict()}
-        tmp = folder / (CONFIG_FILE + ".tmp")
-        tmp.write_text(json.dumps(meta, indent=2))
-        os.replace(tmp, folder / CONFIG_FILE)
-        return folder
+        return save_model_folder(path, meta, self)
 
     @classmethod
     def load(cls, path: str | os.PathLike, *, expected_domain: str | None = None) -> ImagineModel:
         """Load a saved model; every failure raises :class:`ImagineError` naming the file at fault."""
-        folder = Path(path)
-        cfg_path, weights_path = folder / CONFIG_FILE, folder / WEIGHTS_FILE
-        if not cfg_path.is_file():
-            raise ImagineError(f"{cfg_path}: missing (is {folder} a video model folder? `rlzero train-imagine` "
-                               "writes one)")
-        if not weights_path.is_file():
-            raise ImagineError(f"{weights_path}: missing")
-        try:
-            meta = json.loads(cfg_path.read_text())
-            if meta.get("format") != FORMAT:
-                raise ValueError(f"format is {meta.get('format')!r}, expected {FORMAT!r}")
-            if meta.get("version") != FORMAT_VERSION:
-                raise ValueError(f"version {meta.get('version')!r} is not supported (expected {FORMAT_VERSION})")
-            cfg = ImagineConfig.from_dict(meta["config"])
-        except (ValueError, KeyError, TypeError) as err:
-            raise ImagineError(f"{cfg_path}: invalid video model config: {err}") from err
+        meta, cfg = read_model_folder(path, fmt=FORMAT, version=FORMAT_VERSION, error=ImagineError,
+                                      what="video model", hint="`rlzero train-imagine` writes one",
+                                      parse=lambda m: ImagineConfig.from_dict(m["config"]))
         domain = str(meta.get("domain", ""))
         if expected_domain is not None and domain != expected_domain:
-            raise ImagineError(f"{cfg_path}: the video model is for domain {domain!r}, not {expected_domain!r}")
-        try:
-            tensors = load_file(str(weights_path))
-        except (SafetensorError, OSError, ValueError) as err:
-            raise ImagineError(f"{weights_path}: unreadable or truncated safetensors file: {err}") from err
+            raise ImagineError(f"{Path(path) / CONFIG_FILE}: the video model is for domain {domain!r}, "
+                               f"not {expected_domain!r}")
         model = cls(cfg, domain, meta.get("encoder", {}))
-        expected = model.state_dict()
-        missing = sorted(set(expected) - set(tensors))
-        unexpected = sorted(set(tensors) - set(expected))
-        wrong = [k for k, v in expected.items() if k in tensors and tensors[k].shape != v.shape]
-        if missing or unexpected or wrong:
-            raise ImagineError(f"{weights_path} does not match {cfg_path}: missing {missing[:5]}, "
-                               f"unexpected {unexpected[:5]}, shape mismatches {wrong[:5]}")
-        model.load_state_dict(tensors)
+        load_model_weights(model, path, ImagineError)
         return model.eval()
 
 

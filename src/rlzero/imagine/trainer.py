@@ -28,7 +28,8 @@ import torch
 from tqdm import tqdm
 
 from ..bfm.trainer import _append_csv, _truncate_csv
-from ..data.store import Dataset, DatasetError, atomic_write_text
+from ..data.store import Dataset, DatasetError
+from ..files import atomic_write_text
 from .aligner import aligner_loss
 from .clips import ClipSet, build_clip_set, split_episodes
 from .config import ImagineConfig

@@ -14,7 +14,6 @@ at a time, so memory stays flat at any dataset size.
 from __future__ import annotations
 
 import json
-import os
 import zlib
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,8 +22,9 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from ..data.store import Dataset, DatasetError, atomic_write_text
+from ..data.store import Dataset, DatasetError
 from ..encoders import Encoder
+from ..files import atomic_path, atomic_write_text
 from .stacks import check_stack, episode_positions, stack_dim, stack_embeddings
 
 EMBEDDINGS = "embeddings"
@@ -63,14 +63,11 @@ def _available_episodes(ds: Dataset, encoder: Encoder) -> list[int]:
 
 def _atomic_npy(path: Path, shape: tuple[int, ...], dtype: Any, fill) -> None:
     """Create ``path`` through a memory-mapped temporary file that ``fill(array)`` writes."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=shape)
-    fill(arr)
-    arr.flush()
-    del arr
-    with open(tmp, "rb+") as f:
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=shape)
+        fill(arr)
+        arr.flush()
+        del arr
 
 
 class FrameEmbeddings:

@@ -12,7 +12,6 @@ and stack mode, saved beside the embeddings with a meta json, and memory-mapped 
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,9 +19,15 @@ from typing import Any
 import numpy as np
 import torch
 
-from ..data.store import Dataset, atomic_write_text
+from ..data.store import Dataset
 from ..encoders import Encoder
-from .embeddings import EmbeddingError, FrameEmbeddings, build_embeddings, open_embeddings
+from ..files import atomic_path, atomic_write_text
+from .embeddings import (
+    EmbeddingError,
+    FrameEmbeddings,
+    build_embeddings,
+    open_embeddings,
+)
 from .stacks import check_stack
 
 INDEX_KINDS = ("chunked", "exact", "hnsw", "ivf")
@@ -136,9 +141,8 @@ def build_index(ds: Dataset, encoder: Encoder, *, k: int = 3, stack: str = "mean
     index = new_faiss_index(kind, stacks.shape[1], len(stacks), **params)
     fill_faiss_index(index, stacks)
     path = index_path(emb, k, stack, kind)
-    tmp = path.with_name(f".{path.name}.tmp")
-    faiss.write_index(index, str(tmp))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        faiss.write_index(index, str(tmp))
     meta = IndexMeta(encoder.spec, k, stack, kind, len(stacks), emb.meta.fingerprint, search_params(index, kind))
     atomic_write_text(path.with_suffix(".json"), json.dumps(asdict(meta)))
     return path

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..encoders import Encoder, make_encoder
+from ..files import atomic_path
 from .index import ProjectionIndex
 from .stacks import stack_embeddings
 from .video import VideoError, resize_frames, same_size, to_rgb_frames
@@ -104,5 +105,6 @@ def side_by_side(projection: Projection, path: str | Path, columns: int = 16) ->
             canvas[top : top + 2, left : left + w] = (255, 0, 0)  # red bar: the encoder could not read it
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    iio.imwrite(path, canvas)
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, canvas, extension=".png")
     return path

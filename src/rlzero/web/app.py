@@ -28,7 +28,7 @@ from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel
 
 from ..bfm import CheckpointError
-from ..pipeline import ArtefactError
+from ..pipeline import ArtefactError, RLZero
 from ..project import EmbeddingError, VideoError
 from .service import MAX_PROMPT_CHARS, Service
 from .uploads import UploadError, check_upload, decode_video, save_stream
@@ -48,6 +48,9 @@ class WebConfig:
     max_frames: int = 256
     outputs: Path | None = None
     seed: int = 0
+    keep_outputs: int = 100
+    index_dataset: Path | None = None
+    index_kind: str = "exact"
 
     @property
     def max_upload_bytes(self) -> int:
@@ -68,7 +71,11 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
     """The app for ``config``; ``service`` defaults to one that loads the committed artefacts."""
     outputs = config.outputs or Path(tempfile.mkdtemp(prefix="rlzero-web-"))
     outputs.mkdir(parents=True, exist_ok=True)
-    service = service or Service(config.domains, outputs, seed=config.seed)
+    if service is None:
+        def load(domain: str) -> RLZero:
+            return RLZero.load(domain, index_dataset=config.index_dataset, kind=config.index_kind)
+
+        service = Service(config.domains, outputs, seed=config.seed, loader=load, keep_outputs=config.keep_outputs)
     app = FastAPI(title="RLZero", docs_url=None, redoc_url=None)
     app.state.service = service
 

@@ -21,12 +21,17 @@ def serve(
     max_frames: int = typer.Option(256, help="most frames a video upload may have"),
     outputs: Path = typer.Option(None, help="folder for request outputs (default: a new temporary folder)"),
     seed: int = typer.Option(0, help="seed of the behaviour rollouts"),
+    keep_outputs: int = typer.Option(100, help="request folders kept; older ones are deleted (0: keep all)"),
+    index_dataset: Path = typer.Option(None, help="indexed dataset to project onto (one --domain only; "
+                                                  "default: artifacts/<domain>/index)"),
+    index_kind: str = typer.Option("exact", help="chunked, exact, ivf or hnsw (an index built by `rlzero index`)"),
 ) -> None:
     """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
     behaviour videos side by side with the stage timings."""
     import uvicorn
 
     from ..envs import DOMAINS
+    from ..project import INDEX_KINDS
     from .app import WebConfig, create_app
     from .service import missing_artefacts
 
@@ -40,10 +45,17 @@ def serve(
         _fail("no domain has its artefacts yet; " + missing_artefacts("walker"))
     if max_upload_mb <= 0 or max_frames <= 0:
         _fail("--max-upload-mb and --max-frames must be positive")
+    if keep_outputs < 0:
+        _fail("--keep-outputs must be 0 (keep all) or positive")
+    if index_kind not in INDEX_KINDS:
+        _fail(f"unknown --index-kind {index_kind!r}; choose one of: {', '.join(INDEX_KINDS)}")
+    if index_dataset is not None and len(served) != 1:
+        _fail("--index-dataset serves one domain; name it with --domain")
     if host not in ("127.0.0.1", "localhost", "::1"):
         typer.secho(f"warning: --host {host} lets other machines use this page and upload to it",
                     fg=typer.colors.YELLOW, err=True)
-    config = WebConfig(served, host, port, max_upload_mb, max_frames, outputs, seed)
+    config = WebConfig(served, host, port, max_upload_mb, max_frames, outputs, seed, keep_outputs, index_dataset,
+                       index_kind)
     app = create_app(config)
     typer.echo(f"serving {', '.join(served)} on http://{host}:{port}/ (outputs in {app.state.service.outputs})")
     uvicorn.run(app, host=host, port=port, log_level="warning")

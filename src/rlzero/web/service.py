@@ -7,6 +7,8 @@ MuJoCo's rendering contexts stay on the thread that made them.
 
 from __future__ import annotations
 
+import re
+import shutil
 import threading
 import time
 import uuid
@@ -24,6 +26,7 @@ FILES = {"query": "query.mp4", "imagined": "imagined.mp4", "projected": "project
          "projection": "projection.png", "behaviour": "behaviour.mp4", "z": "z.safetensors",
          "summary": "summary.json"}
 MAX_PROMPT_CHARS = 500
+REQUEST_ID = re.compile(r"[0-9a-f]{12}")  # the names of the folders this service makes (and may delete)
 
 
 def missing_artefacts(domain: str) -> str | None:
@@ -39,10 +42,11 @@ class Service:
     """The served domains, their loaded pipelines, and the folder where request outputs go."""
 
     def __init__(self, domains: tuple[str, ...], outputs: Path, *, seed: int = 0,
-                 loader: Callable[[str], RLZero] = RLZero.load) -> None:
+                 loader: Callable[[str], RLZero] = RLZero.load, keep_outputs: int = 100) -> None:
         self.domains = domains
         self.outputs = outputs
         self.seed = seed
+        self.keep_outputs = keep_outputs
         self._loader = loader
         self._loaded: dict[str, RLZero] = {}
         self._load_lock = threading.Lock()
@@ -69,9 +73,17 @@ class Service:
             return self._loaded[domain], time.perf_counter() - start
 
     def new_folder(self) -> tuple[str, Path]:
+        """A fresh request folder; beyond ``keep_outputs`` (0: keep all) the oldest request folders go."""
         rid = uuid.uuid4().hex[:12]
         folder = self.outputs / rid
         folder.mkdir(parents=True)
+        if self.keep_outputs:
+            with self._load_lock:
+                ours = [p for p in self.outputs.iterdir() if p.is_dir() and REQUEST_ID.fullmatch(p.name)]
+                ours.sort(key=lambda p: p.stat().st_mtime_ns)
+                for old in ours[: max(0, len(ours) - self.keep_outputs)]:
+                    if old != folder:
+                        shutil.rmtree(old, ignore_errors=True)
         return rid, folder
 
     def run(self, rid: str, folder: Path, domain: str, task: str | None, kind: str,

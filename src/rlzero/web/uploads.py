@@ -7,11 +7,12 @@ what was wrong, and the setting that changes the limit.
 
 from __future__ import annotations
 
-import os
 from collections.abc import AsyncIterator
 from pathlib import Path
 
 import numpy as np
+
+from ..files import atomic_path
 
 VIDEO_SUFFIXES = (".mp4", ".webm", ".mov", ".mkv", ".avi", ".m4v", ".gif")
 VIDEO_TYPES = ("video/", "image/gif", "application/octet-stream")
@@ -46,21 +47,16 @@ def check_upload(name: str, content_type: str, declared_size: int | None, limit:
 
 async def save_stream(chunks: AsyncIterator[bytes], path: Path, name: str, limit: int) -> int:
     """Write the request body to ``path`` (atomically), refusing it as soon as it passes ``limit`` bytes."""
-    tmp = path.with_name(f".{path.name}.tmp")
     size = 0
-    try:
-        with open(tmp, "wb") as f:
-            async for chunk in chunks:
-                size += len(chunk)
-                if size > limit:
-                    raise UploadError(413, f"{name!r} is larger than {_mb(limit)}, the most this server accepts "
-                                           "(rlzero serve --max-upload-mb)")
-                f.write(chunk)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:  # noqa: ASYNC230 (local disk, small chunks)
+        async for chunk in chunks:
+            size += len(chunk)
+            if size > limit:
+                raise UploadError(413, f"{name!r} is larger than {_mb(limit)}, the most this server accepts "
+                                       "(rlzero serve --max-upload-mb)")
+            f.write(chunk)
         if size == 0:
             raise UploadError(400, f"{name!r} is empty")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return size
 
 

@@ -198,10 +198,3 @@ class MLPPolicy:
 
 
 Policy = Callable[[np.ndarray], np.ndarray]
-
-
-def from_preset(cls: type, presets: dict[str, dict], name: str, **overrides):
-    """``cls`` built from the named preset with any field overridden; unknown names fail loudly."""
-    if name not in presets:
-        raise ValueError(f"unknown {cls.__name__} preset {name!r}; choose one of {sorted(presets)}")
-    return cls(**{**presets[name], **overrides})

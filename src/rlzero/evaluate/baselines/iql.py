@@ -19,8 +19,19 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from .common import (Batches, GaussianActor, MLPPolicy, Normalizer, OfflineData, TwinQ, adam, from_preset, mlp,
-                     seeded_init, soft_update)
+from ...configs import from_preset
+from .common import (
+    Batches,
+    GaussianActor,
+    MLPPolicy,
+    Normalizer,
+    OfflineData,
+    TwinQ,
+    adam,
+    mlp,
+    seeded_init,
+    soft_update,
+)
 
 
 @dataclass
@@ -52,7 +63,7 @@ PRESETS: dict[str, dict] = {
 
 
 def iql_config(preset: str = "cpu", **overrides) -> IQLConfig:
-    return from_preset(IQLConfig, PRESETS, preset, **overrides)
+    return from_preset(IQLConfig, PRESETS, preset, "IQL", **overrides)
 
 
 def expectile_loss(diff: torch.Tensor, expectile: float) -> torch.Tensor:

@@ -25,7 +25,8 @@ import torch
 from torch import nn
 
 from ...bfm.discriminator import train_discriminator
-from .common import Batches, GaussianActor, MLPPolicy, Normalizer, OfflineData, adam, from_preset, mlp, seeded_init
+from ...configs import from_preset
+from .common import Batches, GaussianActor, MLPPolicy, Normalizer, OfflineData, adam, mlp, seeded_init
 
 DIVERGENCES = ("chi2", "kl")
 
@@ -62,7 +63,7 @@ PRESETS: dict[str, dict] = {
 
 
 def smodice_config(preset: str = "cpu", **overrides) -> SMODICEConfig:
-    return from_preset(SMODICEConfig, PRESETS, preset, **overrides)
+    return from_preset(SMODICEConfig, PRESETS, preset, "SMODICE", **overrides)
 
 
 def dual_loss(y: torch.Tensor, divergence: str) -> torch.Tensor:

@@ -14,8 +14,18 @@ from dataclasses import dataclass
 import torch
 from torch.nn import functional as nnf
 
-from .common import (Batches, DeterministicActor, MLPPolicy, Normalizer, OfflineData, TwinQ, adam, from_preset,
-                     seeded_init, soft_update)
+from ...configs import from_preset
+from .common import (
+    Batches,
+    DeterministicActor,
+    MLPPolicy,
+    Normalizer,
+    OfflineData,
+    TwinQ,
+    adam,
+    seeded_init,
+    soft_update,
+)
 
 
 @dataclass
@@ -47,7 +57,7 @@ PRESETS: dict[str, dict] = {
 
 
 def td3_config(preset: str = "cpu", **overrides) -> TD3Config:
-    return from_preset(TD3Config, PRESETS, preset, **overrides)
+    return from_preset(TD3Config, PRESETS, preset, "TD3", **overrides)
 
 
 def train_td3(data: OfflineData, config: TD3Config | None = None, *, seed: int = 0) -> MLPPolicy:

@@ -1,0 +1,132 @@
+"""Atomic file writes and the ``config.json`` + ``model.safetensors`` folder every saved model uses.
+
+One place for both, so that every artefact (datasets' manifests, indexes, videos, FB models, video
+models, latent mappers) is either fully written or not there at all, and every model folder fails to
+load with the same kind of message: the file at fault and what is wrong with it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TypeVar
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+from torch import nn
+
+CONFIG_FILE = "config.json"
+WEIGHTS_FILE = "model.safetensors"
+
+T = TypeVar("T")
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a fresh temporary sibling of ``path`` to write; on success fsync it and rename it over ``path``.
+
+    The temporary name keeps the suffix (libraries that pick a format from it still work) and is unique,
+    so concurrent writers of one target never share a temporary file. On error it is removed.
+    """
+    target = Path(path)
+    fd, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}")
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    atomic_write_bytes(path, text.encode())
+
+
+def save_tensors(path: str | os.PathLike, tensors: dict[str, torch.Tensor | np.ndarray]) -> None:
+    """A safetensors file of torch tensors or numpy arrays, written atomically."""
+    with atomic_path(path) as tmp:
+        save_file({k: torch.as_tensor(v).detach().contiguous() for k, v in tensors.items()}, str(tmp))
+
+
+def save_model_folder(folder: str | os.PathLike, meta: dict[str, Any], module: nn.Module) -> Path:
+    """Write the weights, then ``config.json`` (a folder with a config always has its weights)."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    save_tensors(out / WEIGHTS_FILE, module.state_dict())
+    atomic_write_text(out / CONFIG_FILE, json.dumps(meta, indent=2))
+    return out
+
+
+def read_model_folder(
+    folder: str | os.PathLike,
+    *,
+    fmt: str,
+    version: int,
+    parse: Callable[[dict[str, Any]], T],
+    error: type[Exception],
+    what: str,
+    hint: str = "",
+) -> tuple[dict[str, Any], T]:
+    """Check a model folder's files, format tag and version; return its metadata and ``parse(meta)``.
+
+    Every problem raises ``error`` naming the file: a missing file (with ``hint`` on how one is made), a
+    config that is not JSON, of another format or version, or that ``parse`` rejects.
+    """
+    root = Path(folder)
+    cfg_path, weights_path = root / CONFIG_FILE, root / WEIGHTS_FILE
+    if not cfg_path.is_file():
+        raise error(f"{cfg_path}: missing (is {root} a {what} folder?{' ' + hint if hint else ''})")
+    if not weights_path.is_file():
+        raise error(f"{weights_path}: missing")
+    try:
+        meta = json.loads(cfg_path.read_text())
+        if not isinstance(meta, dict):
+            raise ValueError("not a JSON object")
+        if meta.get("format") != fmt:
+            raise ValueError(f"format is {meta.get('format')!r}, expected {fmt!r}")
+        if meta.get("version") != version:
+            raise ValueError(f"version {meta.get('version')!r} is not supported (expected {version})")
+        parsed = parse(meta)
+    except (ValueError, KeyError, TypeError) as err:
+        raise error(f"{cfg_path}: invalid {what} config: {err}") from err
+    return meta, parsed
+
+
+def load_model_weights(module: nn.Module, folder: str | os.PathLike, error: type[Exception]) -> None:
+    """Load ``model.safetensors`` into ``module``; a truncated file or one of other shapes raises ``error``."""
+    weights_path = Path(folder) / WEIGHTS_FILE
+    try:
+        tensors = load_file(str(weights_path))
+    except (SafetensorError, OSError, ValueError) as err:
+        raise error(f"{weights_path}: unreadable or truncated safetensors file: {err}") from err
+    expected = module.state_dict()
+    missing = sorted(set(expected) - set(tensors))
+    unexpected = sorted(set(tensors) - set(expected))
+    wrong = [
+        f"{k}: file {tuple(tensors[k].shape)} vs config {tuple(v.shape)}"
+        for k, v in expected.items()
+        if k in tensors and tensors[k].shape != v.shape
+    ]
+    if missing or unexpected or wrong:
+        raise error(
+            f"{weights_path} does not match {Path(folder) / CONFIG_FILE}: "
+            f"missing {missing[:5]}, unexpected {unexpected[:5]}, shape mismatches {wrong[:5]}"
+        )
+    module.load_state_dict(tensors)
