@@ -88,3 +88,18 @@ def test_broken_video_names_the_file_and_reason_without_ffmpegs_log(tmp_path):
 def test_missing_video_file(tmp_path):
     err = _run("imitate", str(tmp_path / "nowhere.mp4"), "--domain", "walker")
     assert err == f"error: {tmp_path / 'nowhere.mp4'} does not exist\n"
+
+
+def test_collect_unknown_task_explorer_names_the_domains_tasks(tmp_path):
+    err = _run("collect", "--domain", "stickman", "--explorer", "task:fly", "--steps", "1000",
+               "--out", str(tmp_path / "x"))
+    assert err == "error: explorer 'task:fly': stickman has no task 'fly'; choose one of: task:stand, task:walk, task:run\n"
+    assert not (tmp_path / "x").exists()
+
+
+def test_collect_task_explorer_takes_its_own_settings(tmp_path):
+    err = _run("collect", "--domain", "stickman", "--explorer", "task:stand", "--steps", "1000",
+               "--out", str(tmp_path / "x"), "--set", "rnd_dim=8")
+    assert err.startswith("error: --set 'rnd_dim=8': expected key=value with key one of ")
+    assert "update_every" in err and err.count("rnd_dim") == 1
+    assert not (tmp_path / "x").exists()

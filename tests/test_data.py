@@ -3,18 +3,25 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
-from rlzero.data.collect import collect
+from rlzero.data import collect as collect_module
+from rlzero.data.collect import EXPLORER_CHECKPOINT, collect, next_physics
 from rlzero.data.exorl import export_exorl, import_exorl
+from rlzero.data.explorers import RNDConfig, TaskConfig, TaskExplorer, make_explorer
 from rlzero.data.render import render_dataset
 from rlzero.data.store import Dataset, DatasetError
 from rlzero.envs import make
 
 SHORT = 3000  # three 1000-step episodes
+# learns from step 800 on (so episode 0's checkpoint matters), and the buffer never wraps, so a resumed run
+# can equal an uninterrupted one
+TINY_TASK = TaskConfig(hidden=32, batch_size=32, seed_steps=800, update_every=4, buffer_size=5000)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +72,7 @@ def _wait_for_episodes(root: Path, n: int, proc: subprocess.Popen, timeout: floa
     raise TimeoutError("collector too slow")
 
 
-@pytest.mark.parametrize("explorer", ["random", "rnd"])
+@pytest.mark.parametrize("explorer", ["random", "rnd", "task:stand"])
 def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path, walker_ds, explorer):
     root = tmp_path / "killed"
     cmd = [sys.executable, "-m", "rlzero.cli", "collect", "--domain", "walker", "--steps", str(SHORT),
@@ -81,8 +88,10 @@ def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path, walker_ds, ex
     assert result.returncode == 0, result.stderr
     data = Dataset.open(root).load(keys=("state", "episode"))
     np.testing.assert_array_equal(data["episode"], np.repeat(np.arange(3), 1000))
-    if explorer == "random":  # the random explorer is fully seeded: the resumed run equals an uninterrupted one
-        np.testing.assert_array_equal(data["state"], Dataset.open(walker_ds).load()["state"])
+    # every explorer here acts uniformly from the episode's seeded stream (the actor-critics during their
+    # 4000 seed steps), so the resumed run equals the uninterrupted random one
+    np.testing.assert_array_equal(data["state"], Dataset.open(walker_ds).load()["state"])
+    assert Dataset.open(root).manifest.explorer == explorer
 
 
 def test_truncated_and_corrupted_files_are_named(tmp_path, walker_ds):
@@ -186,10 +195,102 @@ def test_collect_rnd_settings_are_checked(tmp_path):
     assert r.returncode == 2 and "--set 'widht=3'" in r.stderr and "update_every" in r.stderr
     r = _run_cli("collect", "--domain", "walker", "--steps", "10", "--out", str(out), "--explorer", "random",
                  "--set", "update_every=2")
-    assert r.returncode == 2 and "rnd explorer only" in r.stderr
+    assert r.returncode == 2 and "--set configures the rnd and task:<task> explorers; random has no" in r.stderr
     r = _run_cli("collect", "--domain", "walker", "--steps", "1000", "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     r = _run_cli("collect", "--domain", "walker", "--steps", "2000", "--out", str(out), "--quiet",
                  "--set", "update_every=8")
     assert r.returncode == 2 and "explorer config" in r.stderr and "differs" in r.stderr
     assert Dataset.open(out).num_episodes == 1
+
+
+def _collect_keeping_explorer(*args, **kw) -> TaskExplorer:
+    """Run :func:`collect` on one torch thread, as `rlzero collect` does (two threads on the two busy cores
+    are 15x slower), and return the explorer it built, to look at what it learnt from."""
+    made = []
+
+    def keep(*a, **k):
+        made.append(make_explorer(*a, **k))
+        return made[-1]
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(collect_module, "make_explorer", keep)
+            collect(*args, **kw)
+    finally:
+        torch.set_num_threads(threads)
+    return made[0]
+
+
+@pytest.fixture(scope="module")
+def stickman_stand(tmp_path_factory) -> tuple[Path, TaskExplorer]:
+    root = tmp_path_factory.mktemp("task") / "stickman-stand"
+    agent = _collect_keeping_explorer("stickman", "task:stand", 2000, root, config=TINY_TASK, progress=False)
+    return root, agent
+
+
+def test_task_explorer_learns_from_the_rewards_relabelled_from_stored_physics(stickman_stand):
+    root, agent = stickman_stand
+    ds = Dataset.open(root)
+    assert ds.manifest.explorer == "task:stand" and agent.name == "task:stand" and ds.num_steps == 2000
+    episodes = [ds.episode(e) for e in range(ds.num_episodes)]
+    after = np.concatenate([np.concatenate([ep["physics"][1:], ep["final_physics"][None]]) for ep in episodes])
+    np.testing.assert_array_equal(next_physics(ds, 0, 2000), after)
+    np.testing.assert_array_equal(next_physics(ds, 1500, 2000), after[1500:])
+    relabelled = make("stickman").reward("stand", after)
+    assert relabelled.std() > 0.01, "stand rewards should vary along the episodes"
+    # what the explorer was trained on: the dataset's transitions with the online rewards, equal bit for bit
+    assert agent._size == 2000 and agent.steps == 2000
+    np.testing.assert_array_equal(agent._buf["reward"][:2000, 0], relabelled)
+    np.testing.assert_array_equal(agent._buf["state"][:2000], np.concatenate([ep["state"] for ep in episodes]))
+    untrained = TaskExplorer("stand", 44, 10, TINY_TASK, seed=0)
+    assert not torch.equal(agent.actor[0][0].weight, untrained.actor[0][0].weight), "the actor never updated"
+
+
+def test_task_explorer_resumed_from_its_checkpoint_and_dataset_equals_an_uninterrupted_run(tmp_path, stickman_stand):
+    """Stopping after episode 0 (what kill -9 leaves: committed episodes and their checkpoint) and rerunning
+    refills the buffer with relabelled rewards; every later action then matches the uninterrupted run."""
+    root, agent = stickman_stand
+    out = tmp_path / "resumed"
+    _collect_keeping_explorer("stickman", "task:stand", 1000, out, config=TINY_TASK, progress=False)
+    resumed = _collect_keeping_explorer("stickman", "task:stand", 2000, out, config=TINY_TASK, progress=False)
+    for key, value in Dataset.open(root).load(keys=("state", "action", "next_state", "physics")).items():
+        np.testing.assert_array_equal(Dataset.open(out).load(keys=(key,))[key], value, err_msg=key)
+    for key in agent._buf:
+        np.testing.assert_array_equal(resumed._buf[key][:2000], agent._buf[key][:2000], err_msg=key)
+    a, b = (torch.load(r / EXPLORER_CHECKPOINT, weights_only=True) for r in (root, out))
+    assert (a["episodes"], a["steps"], a["config"]) == (b["episodes"], b["steps"], asdict(TINY_TASK))
+    assert (a["episodes"], a["steps"]) == (2, 2000)
+    for key, value in a["model"].items():
+        assert torch.equal(value, b["model"][key]), key
+    with pytest.raises(ValueError, match="explorer config .* differs"):
+        collect("stickman", "task:stand", 3000, out, config=TaskConfig(seed_steps=300), progress=False)
+    with pytest.raises(DatasetError, match="collected with explorer=task:stand .* explorer=task:run"):
+        collect("stickman", "task:run", 3000, out, config=TINY_TASK, progress=False)
+
+
+def test_unknown_or_contradictory_task_explorers_fail_before_writing(tmp_path):
+    out = tmp_path / "x"
+    with pytest.raises(ValueError, match=r"explorer 'task:fly': stickman has no task 'fly'; "
+                                         r"choose one of: task:stand, task:walk, task:run"):
+        collect("stickman", "task:fly", 1000, out, progress=False)
+    with pytest.raises(ValueError, match="learns from the 'stand' reward; task='run' contradicts it"):
+        collect("stickman", "task:stand", 1000, out, task="run", progress=False)
+    with pytest.raises(ValueError, match="explorer 'task:stand' takes TaskConfig, got RNDConfig"):
+        collect("stickman", "task:stand", 1000, out, config=RNDConfig(), progress=False)
+    with pytest.raises(ValueError, match="unknown explorer 'ppo'; choose one of: rnd, random, task:<task>"):
+        collect("stickman", "ppo", 1000, out, progress=False)
+    assert not out.exists()
+
+
+def test_collect_cli_configures_the_task_explorer(tmp_path):
+    out = tmp_path / "stand"
+    r = _run_cli("collect", "--domain", "stickman", "--explorer", "task:stand", "--steps", "1000", "--out", str(out),
+                 "--quiet", "--set", "seed_steps=900", "--set", "hidden=16", "--set", "batch_size=16")
+    assert r.returncode == 0, r.stderr
+    assert Dataset.open(out).manifest.explorer == "task:stand" and Dataset.open(out).num_steps == 1000
+    saved = torch.load(out / EXPLORER_CHECKPOINT, weights_only=True)
+    assert saved["config"] == {**asdict(TaskConfig()), "seed_steps": 900, "hidden": 16, "batch_size": 16}
+    assert saved["model"]["actor.0.0.weight"].shape == (16, 44)

@@ -4,9 +4,15 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+import torch
+from _tiny import tiny_dataset
 
 from rlzero.data.collect import collect
+from rlzero.data.store import Dataset
+from rlzero.envs import make
+from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 
 TINY = ["--set", "z_dim=8", "--set", "f_hidden=32", "--set", "b_hidden=32", "--set", "actor_hidden=32",
         "--set", "batch_size=64"]
@@ -60,3 +66,40 @@ def test_train_and_eval_errors(run_dir, tmp_path):
     assert r.returncode == 2 and "--set 'f_width=3'" in r.stderr
     r = _cli("eval", "--domain", "walker", "--task", "stand", "--model", str(tmp_path))
     assert r.returncode == 2 and "config.json: missing" in r.stderr
+
+
+def test_train_on_two_datasets_of_one_domain(run_dir, tmp_path):
+    collect("walker", "random", 1000, tmp_path / "more", seed=1, progress=False)
+    run = tmp_path / "run"
+    r = _cli("train", "--domain", "walker", "--dataset", str(run_dir / "data"), "--dataset", str(tmp_path / "more"),
+             "--out", str(run), "--steps", "10", "--eval-every", "0", "--threads", "1", "--quiet", *TINY)
+    assert r.returncode == 0, r.stderr
+    assert (run / "model" / "model.safetensors").exists()
+    first, second = (Dataset.open(d).load(keys=("state", "next_state", "physics"))
+                     for d in (run_dir / "data", tmp_path / "more"))
+    # the trainer saw both: its observation normaliser is fitted on all 3000 states
+    mean = torch.load(run / "checkpoint.pt", weights_only=True)["agent"]["model"]["obs_normalizer.mean"].numpy()
+    both = np.concatenate([first["state"], second["state"]]).astype(np.float64).mean(0)
+    np.testing.assert_allclose(mean, both, rtol=1e-5, atol=1e-6)
+    assert not np.allclose(mean, first["state"].mean(0), rtol=1e-3, atol=1e-4)
+    # the reward-inference sample is drawn from both (all 3000 steps but the 3 episode ends, which have no
+    # next physics), each relabelled from its own dataset's physics
+    inference = InferenceData.load(run / INFERENCE_FILE)
+    expected = np.concatenate([first["next_state"], second["next_state"]]).reshape(3, 1000, 24)[:, :-1]
+    np.testing.assert_array_equal(inference.states, expected.reshape(-1, 24))
+    env = make("walker")
+    np.testing.assert_array_equal(inference.rewards["walk"][-999:], env.reward("walk", second["physics"][1:]))
+
+
+def test_train_refuses_mixed_or_repeated_datasets(run_dir, tmp_path):
+    tiny_dataset(tmp_path / "cheetah", "cheetah", episodes=1, render=False)
+    r = _cli("train", "--domain", "walker", "--dataset", str(run_dir / "data"), "--dataset", str(tmp_path / "cheetah"),
+             "--out", str(tmp_path / "x"))
+    assert r.returncode == 2, r.stderr
+    assert f"{tmp_path / 'cheetah'} holds cheetah data, not walker; every --dataset must hold walker data" in r.stderr
+    r = _cli("train", "--domain", "walker", "--dataset", str(run_dir / "data"), "--dataset", str(run_dir / "data"),
+             "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and "a --dataset is given twice" in r.stderr
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(ValueError, match="datasets of one domain are needed, got cheetah, walker"):
+        InferenceData.from_dataset([Dataset.open(run_dir / "data"), Dataset.open(tmp_path / "cheetah")])

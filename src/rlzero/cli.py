@@ -36,29 +36,37 @@ def collect(
     domain: str = typer.Option(..., help=f"one of {', '.join(DOMAINS)}"),
     steps: int = typer.Option(..., help="transitions to collect in total (rounded up to whole episodes)"),
     out: Path = typer.Option(..., help="dataset folder; an existing one of the same domain is resumed"),
-    explorer: str = typer.Option("rnd", help="rnd (ExoRL-style RND) or random"),
+    explorer: str = typer.Option(
+        "rnd", help="rnd (ExoRL-style RND), random, or task:<task> (an actor-critic on that task's reward)"
+    ),
     seed: int = typer.Option(0),
-    overrides: list[str] = typer.Option([], "--set", help="override an RND setting, e.g. --set update_every=4"),
+    overrides: list[str] = typer.Option(
+        [], "--set", help="override an rnd or task:<task> explorer setting, e.g. --set update_every=4"
+    ),
     quiet: bool = typer.Option(False, help="no progress bar"),
 ) -> None:
-    """Collect reward-free transitions with an explorer; resumes after an interruption."""
+    """Collect transitions with an explorer (reward-free, or a task agent's replay); resumes after an
+    interruption."""
     import torch
 
     from .data.collect import collect as run
-    from .data.explorers import EXPLORERS, RNDConfig
+    from .data.explorers import config_class, explorer_task
     from .data.store import DatasetError
 
     _check_domain(domain)
     if steps <= 0:
         _fail(f"--steps must be positive, got {steps}")
-    if explorer not in EXPLORERS:
-        _fail(f"unknown explorer {explorer!r}; choose one of: {', '.join(EXPLORERS)}")
-    if overrides and explorer != "rnd":
-        _fail("--set configures the rnd explorer only")
-    rnd = RNDConfig(**_parse_overrides(overrides, RNDConfig)) if explorer == "rnd" else None
+    try:
+        explorer_task(explorer, domain)
+    except ValueError as exc:
+        _fail(str(exc))
+    settings = config_class(explorer)
+    if overrides and settings is None:
+        _fail(f"--set configures the rnd and task:<task> explorers; {explorer} has no settings")
+    config = settings(**_parse_overrides(overrides, settings)) if settings else None
     torch.set_num_threads(1)  # small nets: one thread each, so two collections can share two cores
     try:
-        ds = run(domain, explorer, steps, out, seed=seed, rnd_config=rnd, progress=not quiet)
+        ds = run(domain, explorer, steps, out, seed=seed, config=config, progress=not quiet)
     except (DatasetError, ValueError) as exc:
         _fail(str(exc))
     typer.echo(f"{out}: {ds.num_steps} {domain} transitions in {ds.num_episodes} episodes")
@@ -136,7 +144,9 @@ def import_exorl(
 @app.command()
 def train(
     domain: str = typer.Option(...),
-    dataset: Path = typer.Option(..., help="reward-free dataset of the same domain"),
+    dataset: list[Path] = typer.Option(
+        ..., help="dataset of the same domain; repeat to train on several together (e.g. RND + task replay)"
+    ),
     preset: str = typer.Option("cpu", help="cpu (sized for 2 cores) or paper (the paper's values)"),
     out: Path = typer.Option(None, help="run folder (default runs/<domain>-<preset>); rerun to resume"),
     steps: int = typer.Option(None, help="gradient steps (default: the preset's)"),
@@ -150,7 +160,8 @@ def train(
     publish: bool = typer.Option(False, help="copy the final model into artifacts/<domain>/bfm"),
     quiet: bool = typer.Option(False),
 ) -> None:
-    """Train a Forward-Backward model on a reward-free dataset (checkpoints, resumes after a kill)."""
+    """Train a Forward-Backward model on one or more datasets (checkpoints, resumes after a kill)."""
+    import numpy as np
     import torch
 
     from .bfm import FBConfig
@@ -162,25 +173,32 @@ def train(
 
     _check_domain(domain)
     torch.set_num_threads(threads)
-    try:
-        ds = Dataset.open(dataset)
-    except DatasetError as exc:
-        _fail(str(exc))
-    if ds.domain != domain:
-        _fail(f"{dataset} holds {ds.domain} data, not {domain}")
+    if len({d.resolve() for d in dataset}) < len(dataset):
+        _fail("a --dataset is given twice; each dataset's transitions would count double")
+    datasets: list[Dataset] = []
+    for folder in dataset:
+        try:
+            datasets.append(Dataset.open(folder))
+        except DatasetError as exc:
+            _fail(str(exc))
+        if datasets[-1].domain != domain:
+            _fail(f"{folder} holds {datasets[-1].domain} data, not {domain}; every --dataset must hold {domain} data")
+    manifest = datasets[0].manifest
     out = out or Path("runs") / f"{domain}-{preset}"
     fields = _parse_overrides(overrides, FBConfig)
     if bf16 is not None:
         fields["bf16"] = bf16
     try:
-        config = make_preset(preset, ds.manifest.state_dim, ds.manifest.action_dim, **fields)
+        config = make_preset(preset, manifest.state_dim, manifest.action_dim, **fields)
     except (ValueError, TypeError) as exc:
         _fail(str(exc))
-    data = ds.load(keys=("state", "action", "next_state"))
+    keys = ("state", "action", "next_state")
+    parts = [d.load(keys=keys) for d in datasets]
+    data = parts[0] if len(parts) == 1 else {k: np.concatenate([part[k] for part in parts]) for k in keys}
     out.mkdir(parents=True, exist_ok=True)
     inference_path = out / INFERENCE_FILE
     if not inference_path.exists():
-        InferenceData.from_dataset(ds).save(inference_path)
+        InferenceData.from_dataset(datasets).save(inference_path)
     inference = InferenceData.load(inference_path)
 
     def evaluate(model, step: int) -> dict[str, float]:

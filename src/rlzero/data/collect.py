@@ -1,9 +1,10 @@
-"""Reward-free data collection that survives being killed: one committed episode at a time.
+"""Data collection that survives being killed: one committed episode at a time.
 
 Episode ``i`` of a run with seed ``s`` always starts from the environment seeded by ``(s, i)`` and draws
-its exploration noise from the same stream, so a resumed run continues the same sequence. The RND
+its exploration noise from the same stream, so a resumed run continues the same sequence. An actor-critic
 explorer's nets are checkpointed after each committed episode; its replay buffer is refilled from the
-dataset itself, so nothing but the nets needs saving.
+dataset itself (a task explorer's rewards relabelled from the stored physics, which gives the online
+rewards bit for bit), so nothing but the nets needs saving.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..envs import get_domain
-from .explorers import RNDConfig, RNDExplorer, make_explorer
+from .explorers import ActorCriticExplorer, RNDConfig, TaskConfig, TaskExplorer, explorer_task, make_explorer
 from .store import Dataset, DatasetError
 
 EXPLORER_CHECKPOINT = "explorer.pt"
@@ -27,6 +28,20 @@ def episode_seeds(seed: int, episode: int) -> tuple[int, np.random.Generator]:
     return env_seed, np.random.default_rng(ss.spawn(1)[0])
 
 
+def next_physics(ds: Dataset, start: int, stop: int) -> np.ndarray:
+    """Physics of ``next_state`` for steps [start, stop): the next step's physics inside an episode, the
+    episode's ``final_physics`` at its end. ``stop`` must end an episode."""
+    length = ds.manifest.episode_length
+    if stop % length or not 0 <= start <= stop <= ds.num_steps:
+        raise ValueError(f"steps [{start}, {stop}) of {ds.root} do not end on an episode of {length} steps")
+    physics = ds.read("physics", start, stop)
+    final = ds.read("final_physics", start // length, stop // length)
+    out = np.roll(physics, -1, axis=0)
+    ends = np.flatnonzero((np.arange(start, stop) + 1) % length == 0)
+    out[ends] = final[(start + ends) // length - start // length]
+    return out
+
+
 def collect(
     domain: str,
     explorer: str,
@@ -35,18 +50,25 @@ def collect(
     *,
     seed: int = 0,
     task: str | None = None,
-    rnd_config: RNDConfig | None = None,
+    config: RNDConfig | TaskConfig | None = None,
     progress: bool = True,
 ) -> Dataset:
     """Collect until the dataset at ``out`` holds at least ``steps`` transitions (resuming if it exists).
 
-    ``rnd_config`` is the RND explorer's settings (default ``RNDConfig()``); resuming with other settings
-    than the run was started with is an error, as the explorer checkpoint records them.
+    ``explorer`` is ``rnd``, ``random`` or ``task:<task>`` (an actor-critic on that task's reward; the
+    episodes' online reward is then that task's, and ``task`` must be None or the same). ``config`` is the
+    explorer's settings (default ``RNDConfig()`` / ``TaskConfig()``); resuming with other settings than the
+    run was started with is an error, as the explorer checkpoint records them.
     """
     if steps <= 0:
         raise ValueError(f"steps must be positive, got {steps}")
     dom = get_domain(domain)
     spec = dom.spec
+    learnt = explorer_task(explorer, domain)
+    if learnt is not None and task not in (None, learnt):
+        raise ValueError(f"explorer {explorer} learns from the {learnt!r} reward; task={task!r} contradicts it")
+    task = learnt or task
+    agent = make_explorer(explorer, spec.state_dim, spec.action_dim, seed=seed, config=config, domain=domain)
     probe = dom.make(task, seed=seed)
     out = Path(out)
     ds = Dataset.create(
@@ -64,14 +86,16 @@ def collect(
             f"{out} was collected with explorer={ds.manifest.explorer} seed={ds.manifest.seed}; "
             f"resuming it with explorer={explorer} seed={seed} would mix two runs"
         )
-    agent = make_explorer(explorer, spec.state_dim, spec.action_dim, seed=seed, rnd_config=rnd_config)
     ckpt = out / EXPLORER_CHECKPOINT
-    if isinstance(agent, RNDExplorer) and ds.num_episodes:
+    if isinstance(agent, ActorCriticExplorer) and ds.num_episodes:
         if ckpt.exists():
             agent.load(ckpt)
         keep = min(agent.config.buffer_size, ds.num_steps)
-        recent = {k: ds.read(k, ds.num_steps - keep, ds.num_steps) for k in ("state", "action", "next_state")}
-        agent.add(recent["state"], recent["action"], recent["next_state"])
+        start = ds.num_steps - keep
+        recent = {k: ds.read(k, start, ds.num_steps) for k in ("state", "action", "next_state")}
+        # the reward of step t is that of the physics after it: equal to the online one, bit for bit in float32
+        reward = probe.reward(task, next_physics(ds, start, ds.num_steps)) if isinstance(agent, TaskExplorer) else None
+        agent.add(recent["state"], recent["action"], recent["next_state"], reward)
         agent.steps = max(agent.steps, ds.num_steps)
 
     episodes = -(-steps // spec.episode_length)
@@ -91,9 +115,10 @@ def collect(
         for t in range(length):
             buf["physics"][t] = env.physics_state()
             action = agent.act(state, rng)
-            nxt = env.step(action).state
+            step = env.step(action)
+            nxt = step.state
             buf["state"][t], buf["action"][t], buf["next_state"][t] = state, action, nxt
-            agent.observe(state, action, nxt)
+            agent.observe(state, action, nxt, step.reward)
             state = nxt
         buf["final_physics"] = env.physics_state()
         ds.append_episode(buf)

@@ -1,4 +1,4 @@
-"""Reward-free explorers that generate the offline data: uniform random actions, and RND as in ExoRL.
+"""Explorers that generate the offline data: uniform random actions, RND as in ExoRL, and task-reward agents.
 
 RND (Burda et al.) rewards the agent with the error of a predictor network regressing a fixed random
 network's features of the next state; a DDPG actor-critic maximises that intrinsic reward online, so it
@@ -7,6 +7,11 @@ update per step; here nets are 128 wide with batch 128, an update happens every 
 numpy between updates (~250 steps/s on one core). How often it learns is what matters: with one update per
 50 steps (256 wide, lr 1e-4) walker data was no better than random actions (2% of steps with a stand reward
 above 0.5); one per 4 steps at lr 3e-4 gave 7-13% within the first 60k steps.
+
+A task explorer (``task:<task>``) is the same actor-critic trained on the extrinsic reward of one of the
+domain's tasks instead. RLZero topped up stickman's RND data with the replay of such agents (``stand``,
+``run``) because RND alone rarely gets a humanoid up; its dataset is stored like any other and trained on
+together with the RND data.
 """
 
 from __future__ import annotations
@@ -20,7 +25,11 @@ import numpy as np
 import torch
 from torch import nn
 
+from ..envs import get_domain
 from ..files import atomic_path
+
+TASK_PREFIX = "task:"
+EXPLORERS = ("rnd", "random", f"{TASK_PREFIX}<task>")
 
 
 class Explorer(Protocol):
@@ -28,7 +37,9 @@ class Explorer(Protocol):
 
     def act(self, state: np.ndarray, rng: np.random.Generator) -> np.ndarray: ...
 
-    def observe(self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray) -> None: ...
+    def observe(
+        self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray, reward: float | None = None
+    ) -> None: ...
 
     def save(self, path: Path, episodes: int) -> None: ...
 
@@ -46,7 +57,9 @@ class RandomExplorer:
     def act(self, state: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         return rng.uniform(-1.0, 1.0, self.action_dim).astype(np.float32)
 
-    def observe(self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray) -> None:
+    def observe(
+        self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray, reward: float | None = None
+    ) -> None:
         pass
 
     def save(self, path: Path, episodes: int) -> None:
@@ -67,6 +80,27 @@ class RNDConfig:
     noise_std: float = 0.2
     noise_clip: float = 0.3
     update_every: int = 4
+    seed_steps: int = 4000
+    buffer_size: int = 200_000
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """RND's settings without the RND nets, and one update every 2 steps instead of 4 (URLB's DDPG rate).
+
+    RND only has to keep moving; a task agent's replay is only worth adding if the agent actually learns
+    the task (gets the stickman up), so it learns twice as often. Having no RND nets to train, it still
+    runs at about 3/4 of RND's steps/s (stickman, 125 vs 170 on a loaded core).
+    """
+
+    hidden: int = 128
+    batch_size: int = 128
+    lr: float = 3e-4
+    discount: float = 0.99
+    tau: float = 0.01
+    noise_std: float = 0.2
+    noise_clip: float = 0.3
+    update_every: int = 2
     seed_steps: int = 4000
     buffer_size: int = 200_000
 
@@ -97,38 +131,50 @@ class _RunningStats(nn.Module):
         return (self.m2 / self.count).sqrt().clamp_min(1e-4)
 
 
-class RNDExplorer(nn.Module):
-    """DDPG on the RND intrinsic reward, trained online from a ring buffer of recent transitions."""
+class ActorCriticExplorer(nn.Module):
+    """DDPG (TD3's twin critics and target smoothing) trained online from a ring buffer of recent transitions.
 
-    name = "rnd"
+    Subclasses say where the reward comes from: :meth:`_init_reward` builds what computing it needs and
+    :meth:`_reward` turns a sampled batch into rewards. The replay buffer is not checkpointed: the collector
+    refills it from the dataset on resume (:meth:`add`), with rewards relabelled from the stored physics
+    when :attr:`buffer_keys` holds ``reward``.
+    """
 
-    def __init__(self, state_dim: int, action_dim: int, config: RNDConfig = RNDConfig(), seed: int = 0) -> None:
+    name: str
+    buffer_keys: tuple[str, ...] = ("state", "action", "next_state")
+
+    def __init__(self, state_dim: int, action_dim: int, config: RNDConfig | TaskConfig, seed: int = 0) -> None:
         super().__init__()
         torch.manual_seed(seed)
         self.config = config
         self.state_dim, self.action_dim = state_dim, action_dim
         h = config.hidden
         self.obs_stats = _RunningStats(state_dim)
-        self.reward_stats = _RunningStats(1)
-        self.rnd_target = _mlp(state_dim, h, config.rnd_dim).requires_grad_(False)
-        self.rnd_predictor = _mlp(state_dim, h, config.rnd_dim)
+        self._init_reward()
         self.actor = nn.Sequential(_mlp(state_dim, h, action_dim), nn.Tanh())
         self.critic = nn.ModuleList([_mlp(state_dim + action_dim, h, 1) for _ in range(2)])
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self.opt_rnd = torch.optim.Adam(self.rnd_predictor.parameters(), lr=config.lr)
         self.opt_actor = torch.optim.Adam(self.actor.parameters(), lr=config.lr)
         self.opt_critic = torch.optim.Adam(self.critic.parameters(), lr=config.lr)
         self.generator = torch.Generator().manual_seed(seed)
         size = config.buffer_size
-        self._buf = {
-            "state": np.zeros((size, state_dim), np.float32),
-            "action": np.zeros((size, action_dim), np.float32),
-            "next_state": np.zeros((size, state_dim), np.float32),
-        }
+        dims = {"state": state_dim, "action": action_dim, "next_state": state_dim, "reward": 1}
+        self._buf = {k: np.zeros((size, dims[k]), np.float32) for k in self.buffer_keys}
         self._size = 0
         self._pos = 0
         self.steps = 0
         self._sync_policy()
+
+    def _init_reward(self) -> None:
+        """Build the reward's own modules (called before the actor-critic, so its seeded init comes first)."""
+
+    def _reward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, dict[str, float]]:
+        """Rewards (B, 1) of a sampled batch, and numbers worth logging."""
+        raise NotImplementedError
+
+    def _optimisers(self) -> dict[str, torch.optim.Optimizer]:
+        """Every optimiser by its checkpoint key."""
+        return {"opt_actor": self.opt_actor, "opt_critic": self.opt_critic}
 
     def _sync_policy(self) -> None:
         """Copy the actor and normaliser to numpy: a torch call per env step costs more than the physics."""
@@ -150,39 +196,39 @@ class RNDExplorer(nn.Module):
         mu = x
         return np.clip(mu + rng.normal(0.0, self.config.noise_std, self.action_dim), -1, 1).astype(np.float32)
 
-    def observe(self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray) -> None:
-        self.add(state[None], action[None], next_state[None])
+    def observe(
+        self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray, reward: float | None = None
+    ) -> None:
+        self.add(state[None], action[None], next_state[None], None if reward is None else np.array([reward], np.float32))
         self.steps += 1
         if self.steps >= self.config.seed_steps and self.steps % self.config.update_every == 0:
             self.update()
 
-    def add(self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray) -> None:
-        """Put transitions into the ring buffer (also used to refill it from the dataset on resume)."""
+    def add(
+        self, state: np.ndarray, action: np.ndarray, next_state: np.ndarray, reward: np.ndarray | None = None
+    ) -> None:
+        """Put transitions into the ring buffer (also used to refill it from the dataset on resume).
+
+        ``reward`` (one per transition) is required when the buffer stores rewards and ignored otherwise.
+        """
+        if "reward" in self.buffer_keys and reward is None:
+            raise ValueError(f"the {self.name} explorer learns from rewards; none were given")
+        columns = {"state": state, "action": action, "next_state": next_state, "reward": reward}
         size = self.config.buffer_size
-        for s, a, ns in zip(state, action, next_state):
-            self._buf["state"][self._pos] = s
-            self._buf["action"][self._pos] = a
-            self._buf["next_state"][self._pos] = ns
+        for i in range(len(state)):
+            for k in self.buffer_keys:
+                self._buf[k][self._pos] = columns[k][i]
             self._pos = (self._pos + 1) % size
             self._size = min(self._size + 1, size)
-
-    def intrinsic_reward(self, next_state: torch.Tensor) -> torch.Tensor:
-        x = self._norm(next_state)
-        return (self.rnd_predictor(x) - self.rnd_target(x)).pow(2).mean(-1, keepdim=True)
 
     def update(self) -> dict[str, float]:
         cfg = self.config
         idx = torch.randint(0, self._size, (cfg.batch_size,), generator=self.generator).numpy()
-        s, a, ns = (torch.as_tensor(self._buf[k][idx]) for k in ("state", "action", "next_state"))
+        batch = {k: torch.as_tensor(self._buf[k][idx]) for k in self.buffer_keys}
+        s, a, ns = batch["state"], batch["action"], batch["next_state"]
         self.obs_stats.update(ns)
-
-        rnd_err = self.intrinsic_reward(ns)
-        self.opt_rnd.zero_grad()
-        rnd_err.mean().backward()
-        self.opt_rnd.step()
+        reward, info = self._reward(batch)
         with torch.no_grad():
-            self.reward_stats.update(rnd_err)
-            reward = rnd_err / self.reward_stats.std
             sn, nsn = self._norm(s), self._norm(ns)
             noise = (torch.randn(cfg.batch_size, self.action_dim, generator=self.generator) * cfg.noise_std).clamp(
                 -cfg.noise_clip, cfg.noise_clip
@@ -208,7 +254,7 @@ class RNDExplorer(nn.Module):
             for p, tp in zip(self.critic.parameters(), self.critic_target.parameters()):
                 tp.lerp_(p, cfg.tau)
         self._sync_policy()
-        return {"rnd": float(rnd_err.mean().detach()), "critic": float(critic_loss.detach()), "actor": float(actor_loss.detach())}
+        return {**info, "critic": float(critic_loss.detach()), "actor": float(actor_loss.detach())}
 
     def save(self, path: Path, episodes: int) -> None:
         """Nets, optimisers and counters (not the buffer: it is refilled from the dataset on resume)."""
@@ -217,9 +263,7 @@ class RNDExplorer(nn.Module):
             "steps": self.steps,
             "config": asdict(self.config),
             "model": self.state_dict(),
-            "opt_rnd": self.opt_rnd.state_dict(),
-            "opt_actor": self.opt_actor.state_dict(),
-            "opt_critic": self.opt_critic.state_dict(),
+            **{key: opt.state_dict() for key, opt in self._optimisers().items()},
             "generator": self.generator.get_state(),
         }
         with atomic_path(path) as tmp:
@@ -230,23 +274,110 @@ class RNDExplorer(nn.Module):
         if payload["config"] != asdict(self.config):
             raise ValueError(f"{path}: explorer config {payload['config']} differs from {asdict(self.config)}")
         self.load_state_dict(payload["model"])
-        self.opt_rnd.load_state_dict(payload["opt_rnd"])
-        self.opt_actor.load_state_dict(payload["opt_actor"])
-        self.opt_critic.load_state_dict(payload["opt_critic"])
+        for key, opt in self._optimisers().items():
+            opt.load_state_dict(payload[key])
         self.generator.set_state(payload["generator"])
         self.steps = int(payload["steps"])
         self._sync_policy()
         return int(payload["episodes"])
 
 
-EXPLORERS = ("rnd", "random")
+class RNDExplorer(ActorCriticExplorer):
+    """DDPG on the RND intrinsic reward of ``next_state``, normalised by its running std."""
+
+    name = "rnd"
+
+    def __init__(self, state_dim: int, action_dim: int, config: RNDConfig = RNDConfig(), seed: int = 0) -> None:
+        super().__init__(state_dim, action_dim, config, seed)
+
+    def _init_reward(self) -> None:
+        h, dim = self.config.hidden, self.config.rnd_dim
+        self.reward_stats = _RunningStats(1)
+        self.rnd_target = _mlp(self.state_dim, h, dim).requires_grad_(False)
+        self.rnd_predictor = _mlp(self.state_dim, h, dim)
+        self.opt_rnd = torch.optim.Adam(self.rnd_predictor.parameters(), lr=self.config.lr)
+
+    def _optimisers(self) -> dict[str, torch.optim.Optimizer]:
+        return {"opt_rnd": self.opt_rnd, **super()._optimisers()}
+
+    def intrinsic_reward(self, next_state: torch.Tensor) -> torch.Tensor:
+        x = self._norm(next_state)
+        return (self.rnd_predictor(x) - self.rnd_target(x)).pow(2).mean(-1, keepdim=True)
+
+    def _reward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, dict[str, float]]:
+        """Train the predictor on the batch; its error before the step is the reward."""
+        rnd_err = self.intrinsic_reward(batch["next_state"])
+        self.opt_rnd.zero_grad()
+        rnd_err.mean().backward()
+        self.opt_rnd.step()
+        with torch.no_grad():
+            self.reward_stats.update(rnd_err)
+            reward = rnd_err / self.reward_stats.std
+        return reward, {"rnd": float(rnd_err.mean().detach())}
+
+
+class TaskExplorer(ActorCriticExplorer):
+    """DDPG on one task's extrinsic reward, which the collector passes with every step (and relabels from
+    the stored physics on resume)."""
+
+    buffer_keys = ("state", "action", "next_state", "reward")
+
+    def __init__(self, task: str, state_dim: int, action_dim: int, config: TaskConfig = TaskConfig(),
+                 seed: int = 0) -> None:
+        super().__init__(state_dim, action_dim, config, seed)
+        self.task = task
+        self.name = f"{TASK_PREFIX}{task}"
+
+    def _reward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, dict[str, float]]:
+        return batch["reward"], {"reward": float(batch["reward"].mean())}
+
+
+def explorer_task(name: str, domain: str | None) -> str | None:
+    """The task of a ``task:<task>`` explorer name, None for the reward-free explorers.
+
+    Raises ValueError naming the choices for an unknown explorer, or for a task ``domain`` does not have.
+    """
+    if name in ("rnd", "random"):
+        return None
+    if not name.startswith(TASK_PREFIX):
+        raise ValueError(f"unknown explorer {name!r}; choose one of: {', '.join(EXPLORERS)}")
+    if domain is None:
+        raise ValueError(f"explorer {name!r} learns a task: give the domain to check it against")
+    task = name[len(TASK_PREFIX):]
+    tasks = get_domain(domain).spec.tasks
+    if task not in tasks:
+        raise ValueError(f"explorer {name!r}: {domain} has no task {task!r}; choose one of: "
+                         + ", ".join(f"{TASK_PREFIX}{t}" for t in tasks))
+    return task
+
+
+def config_class(name: str) -> type[RNDConfig | TaskConfig] | None:
+    """The settings dataclass of an explorer name (None: the random explorer has no settings)."""
+    if name == "rnd":
+        return RNDConfig
+    return TaskConfig if name.startswith(TASK_PREFIX) else None
 
 
 def make_explorer(
-    name: str, state_dim: int, action_dim: int, seed: int = 0, rnd_config: RNDConfig | None = None
+    name: str,
+    state_dim: int,
+    action_dim: int,
+    seed: int = 0,
+    config: RNDConfig | TaskConfig | None = None,
+    *,
+    domain: str | None = None,
 ) -> Explorer:
+    """``rnd``, ``random`` or ``task:<task>``, where <task> must be a task of ``domain``.
+
+    ``config`` is the explorer's settings (its :func:`config_class`; default values when None).
+    """
+    task = explorer_task(name, domain)
+    wanted = config_class(name)
+    if config is not None and type(config) is not wanted:
+        raise ValueError(f"explorer {name!r} takes {'no settings' if wanted is None else wanted.__name__}, "
+                         f"got {type(config).__name__}")
     if name == "rnd":
-        return RNDExplorer(state_dim, action_dim, rnd_config or RNDConfig(), seed=seed)
+        return RNDExplorer(state_dim, action_dim, config or RNDConfig(), seed=seed)
     if name == "random":
         return RandomExplorer(action_dim)
-    raise ValueError(f"unknown explorer {name!r}; choose one of: {', '.join(EXPLORERS)}")
+    return TaskExplorer(task, state_dim, action_dim, config or TaskConfig(), seed=seed)

@@ -7,6 +7,7 @@ rewards) ships beside a trained model, so evaluation works without the dataset.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,18 +31,28 @@ class InferenceData:
     rewards: dict[str, np.ndarray]
 
     @classmethod
-    def from_dataset(cls, dataset: Dataset, samples: int = 20_000, seed: int = 0) -> InferenceData:
-        """Sample ``next_state``s (the states B is trained on) and relabel them for every task."""
-        data = dataset.load(keys=("next_state", "physics"))
-        n = len(data["next_state"])
-        idx = np.sort(np.random.default_rng(seed).choice(n, min(samples, n), replace=False))
+    def from_dataset(cls, dataset: Dataset | Sequence[Dataset], samples: int = 20_000, seed: int = 0) -> InferenceData:
+        """Sample ``next_state``s (the states B is trained on) and relabel them for every task.
+
+        Several datasets (of one domain) are sampled as one, as the trainer sees their concatenation.
+        """
+        datasets = [dataset] if isinstance(dataset, Dataset) else list(dataset)
+        domains = sorted({d.domain for d in datasets})
+        if len(domains) != 1:
+            raise ValueError(f"datasets of one domain are needed, got {', '.join(domains)}")
+        parts = [d.load(keys=("next_state", "physics")) for d in datasets]
+        next_state = np.concatenate([p["next_state"] for p in parts])
+        physics = np.concatenate([p["physics"] for p in parts])
         # physics is stored for `state`; the physics of next_state t is that of state t+1 within an episode
-        length = dataset.manifest.episode_length
-        keep = idx[(idx % length) != length - 1]
-        env = make(dataset.domain)
-        physics = data["physics"][keep + 1]
-        rewards = {t: env.reward(t, physics) for t in env.spec.tasks}
-        return cls(data["next_state"][keep].astype(np.float32), rewards)
+        # (a dataset ends with an episode, so t+1 never crosses into the next dataset)
+        last = np.concatenate([np.arange(d.num_steps) % d.manifest.episode_length == d.manifest.episode_length - 1
+                               for d in datasets])
+        n = len(next_state)
+        idx = np.sort(np.random.default_rng(seed).choice(n, min(samples, n), replace=False))
+        keep = idx[~last[idx]]
+        env = make(domains[0])
+        rewards = {t: env.reward(t, physics[keep + 1]) for t in env.spec.tasks}
+        return cls(next_state[keep].astype(np.float32), rewards)
 
     def save(self, path: Path) -> None:
         with atomic_path(path) as tmp:
