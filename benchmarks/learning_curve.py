@@ -18,14 +18,27 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 from rlzero.artifacts import bfm_dir  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
+
+
+def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean of each value and the ``window - 1`` before it (fewer at the start): a few episodes per
+    evaluation make single points noisy, the trend is what the curve is for."""
+    sums = np.cumsum(np.insert(values, 0, 0.0))
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(idx - window, 0)
+    return (sums[idx] - sums[lo]) / (idx - lo)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--domain", default="walker")
+    parser.add_argument("--window", type=int, default=3, help="evaluations averaged by the plotted line")
     args = parser.parse_args()
     path = bfm_dir(args.domain) / "train_eval.csv"
     if not path.exists():
@@ -36,10 +49,13 @@ def main() -> None:
     steps = [int(r["step"]) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))
     for task in tasks:
-        ax.plot(steps, [float(r[task]) for r in rows], marker="o", label=task)
+        values = np.array([float(r[task]) for r in rows])
+        (line,) = ax.plot(steps, values, marker="o", linestyle="none", alpha=0.35)
+        ax.plot(steps, trailing_mean(values, args.window), color=line.get_color(), label=task)
     ax.set_xlabel("gradient steps")
     ax.set_ylabel("zero-shot return (ground truth)")
-    ax.set_title(f"{args.domain}: FB cpu preset, reward inference during training")
+    ax.set_title(f"{args.domain}: FB cpu preset, reward inference during training\n"
+                 f"(dots: one evaluation; lines: mean of the last {args.window})", fontsize=10)
     ax.legend()
     fig.tight_layout()
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -47,7 +63,7 @@ def main() -> None:
     lines = [f"# Learning curve, {args.domain}", "", f"`python benchmarks/learning_curve.py --domain {args.domain}`", "",
              "| step | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
     lines += [f"| {s} | " + " | ".join(f"{float(r[t]):.1f}" for t in tasks) + " |" for s, r in zip(steps, rows)]
-    (RESULTS / f"learning_curve_{args.domain}.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"learning_curve_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
