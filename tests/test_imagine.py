@@ -383,3 +383,15 @@ def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_mod
     assert result.policy.act(result.projection.states[0]).shape == (6,)
     with pytest.raises(ArtefactError, match="no text tower"):
         rz.from_prompt("walk like a human")
+
+
+def test_committed_mapper_belongs_to_the_committed_fb_model():
+    """A retrained FB model must come with a retrained mapper: the mapper's targets are that model's z."""
+    from rlzero.artifacts import REPO_ARTIFACTS, bfm_dir, imagine_dir
+    from rlzero.bfm import FBModel
+    from rlzero.imagine.inference import load_mapper
+
+    assert bfm_dir("walker").is_relative_to(REPO_ARTIFACTS) and imagine_dir("walker").is_relative_to(REPO_ARTIFACTS)
+    mapper = load_mapper("walker", FBModel.load(bfm_dir("walker")))
+    z = mapper.infer(np.ones(mapper.cfg.embed_dim, np.float32))
+    assert z.shape == (mapper.cfg.z_dim,) and np.isclose(np.linalg.norm(z), mapper.cfg.z_dim**0.5, rtol=1e-4)
