@@ -15,7 +15,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..envs import get_domain
-from .explorers import ActorCriticExplorer, RNDConfig, TaskConfig, TaskExplorer, explorer_task, make_explorer
+from .explorers import ActorCriticConfig, ActorCriticExplorer, TaskExplorer, explorer_task, make_explorer
 from .store import Dataset, DatasetError
 
 EXPLORER_CHECKPOINT = "explorer.pt"
@@ -50,7 +50,7 @@ def collect(
     *,
     seed: int = 0,
     task: str | None = None,
-    config: RNDConfig | TaskConfig | None = None,
+    config: ActorCriticConfig | None = None,
     progress: bool = True,
 ) -> Dataset:
     """Collect until the dataset at ``out`` holds at least ``steps`` transitions (resuming if it exists).

@@ -70,9 +70,10 @@ class RandomExplorer:
 
 
 @dataclass(frozen=True)
-class RNDConfig:
+class ActorCriticConfig:
+    """What every actor-critic explorer has: its nets, its learning and its replay buffer."""
+
     hidden: int = 128
-    rnd_dim: int = 128
     batch_size: int = 128
     lr: float = 3e-4
     discount: float = 0.99
@@ -85,24 +86,20 @@ class RNDConfig:
 
 
 @dataclass(frozen=True)
-class TaskConfig:
-    """RND's settings without the RND nets, and one update every 2 steps instead of 4 (URLB's DDPG rate).
+class RNDConfig(ActorCriticConfig):
+    rnd_dim: int = 128
+
+
+@dataclass(frozen=True)
+class TaskConfig(ActorCriticConfig):
+    """No RND nets, and one update every 2 steps instead of 4 (URLB's DDPG rate).
 
     RND only has to keep moving; a task agent's replay is only worth adding if the agent actually learns
     the task (gets the stickman up), so it learns twice as often. Having no RND nets to train, it still
     runs at about 3/4 of RND's steps/s (stickman, 125 vs 170 on a loaded core).
     """
 
-    hidden: int = 128
-    batch_size: int = 128
-    lr: float = 3e-4
-    discount: float = 0.99
-    tau: float = 0.01
-    noise_std: float = 0.2
-    noise_clip: float = 0.3
     update_every: int = 2
-    seed_steps: int = 4000
-    buffer_size: int = 200_000
 
 
 def _mlp(inp: int, hidden: int, out: int) -> nn.Sequential:
@@ -143,7 +140,7 @@ class ActorCriticExplorer(nn.Module):
     name: str
     buffer_keys: tuple[str, ...] = ("state", "action", "next_state")
 
-    def __init__(self, state_dim: int, action_dim: int, config: RNDConfig | TaskConfig, seed: int = 0) -> None:
+    def __init__(self, state_dim: int, action_dim: int, config: ActorCriticConfig, seed: int = 0) -> None:
         super().__init__()
         torch.manual_seed(seed)
         self.config = config
@@ -351,7 +348,7 @@ def explorer_task(name: str, domain: str | None) -> str | None:
     return task
 
 
-def config_class(name: str) -> type[RNDConfig | TaskConfig] | None:
+def config_class(name: str) -> type[ActorCriticConfig] | None:
     """The settings dataclass of an explorer name (None: the random explorer has no settings)."""
     if name == "rnd":
         return RNDConfig
@@ -363,7 +360,7 @@ def make_explorer(
     state_dim: int,
     action_dim: int,
     seed: int = 0,
-    config: RNDConfig | TaskConfig | None = None,
+    config: ActorCriticConfig | None = None,
     *,
     domain: str | None = None,
 ) -> Explorer:
