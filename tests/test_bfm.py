@@ -19,7 +19,7 @@ from rlzero.bfm.agent import FBAgent, fb_loss, frozen, offdiag_mask, ortho_loss,
 from rlzero.bfm.discriminator import discriminator_imitation_inference
 from rlzero.bfm.model import z_from_weighted_b
 from rlzero.bfm.networks import project_z
-from rlzero.bfm.trainer import Transitions, train
+from rlzero.bfm.trainer import Transitions, export_checkpoint, train
 
 # Tiny networks: a second thread only adds synchronisation, and on a shared 2-core machine it makes
 # OpenMP spin against the other jobs (10x slower); one thread keeps the suite fast and steady.
@@ -400,6 +400,20 @@ def test_trainer_resume_after_crash_continues_exactly(tmp_path):
     loaded = FBModel.load(run / "model", expected_domain="toy")
     z = loaded.sample_z(1)[0]
     np.testing.assert_array_equal(loaded.act(data.state[:8], z), reference.act(data.state[:8], z))
+
+
+def test_trainer_records_which_data_trained_which_steps(tmp_path):
+    data = random_transitions()
+    kw = dict(domain="toy", checkpoint_every=5, progress=False)
+    a, b = {"name": "a", "crc": 1}, {"name": "b", "crc": 2}
+    train(tiny_config(), data, tmp_path, steps=10, datasets=[a], **kw)
+    train(tiny_config(), data, tmp_path, steps=10, datasets=[a], **kw)  # finished: nothing new to record
+    model = train(tiny_config(), data, tmp_path, steps=20, datasets=[a, b], **kw)
+    expected = {"steps": 20, "data": [{"from_step": 0, "datasets": [a]}, {"from_step": 10, "datasets": [a, b]}]}
+    assert model.provenance == expected
+    assert FBModel.load(tmp_path / "model").provenance == expected
+    exported, step = export_checkpoint(tmp_path, tmp_path / "exported")
+    assert step == 20 and FBModel.load(tmp_path / "exported").provenance == expected
 
 
 def test_trainer_rejects_changed_config(tmp_path):

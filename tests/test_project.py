@@ -177,3 +177,17 @@ def test_cli_index_then_project_writes_states_and_a_picture(tmp_path, walker):
     res = runner.invoke(app, ["project", str(tmp_path / "nope.mp4"), "--domain", "walker", "--dataset",
                               str(walker.root), "--kind", "exact"])
     assert res.exit_code == 2 and "does not exist" in res.output
+
+
+def test_coverage_selection_prefers_new_regions_over_repeats():
+    from rlzero.project.publish import select_covering
+
+    rng = np.random.default_rng(0)
+    centres = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+    # five near-copies of the first region, then one episode in each of the other two
+    episodes = [centres[0] + rng.normal(0, 0.1, (50, 2)) for _ in range(5)]
+    episodes += [c + rng.normal(0, 0.1, (50, 2)) for c in centres[1:]]
+    chosen = select_covering(episodes, 3)
+    assert len(set(chosen)) == 3 and {5, 6} <= set(chosen)
+    with pytest.raises(ValueError, match="cannot choose 8 of 7"):
+        select_covering(episodes, 8)

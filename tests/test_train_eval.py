@@ -75,6 +75,9 @@ def test_train_on_two_datasets_of_one_domain(run_dir, tmp_path):
              "--out", str(run), "--steps", "10", "--eval-every", "0", "--threads", "1", "--quiet", *TINY)
     assert r.returncode == 0, r.stderr
     assert (run / "model" / "model.safetensors").exists()
+    record = json.loads((run / "model" / "config.json").read_text())["training"]
+    assert record["steps"] == 10 and [d["name"] for d in record["data"][0]["datasets"]] == ["data", "more"]
+    assert [d["steps"] for d in record["data"][0]["datasets"]] == [2000, 1000]
     first, second = (Dataset.open(d).load(keys=("state", "next_state", "physics"))
                      for d in (run_dir / "data", tmp_path / "more"))
     # the trainer saw both: its observation normaliser is fitted on all 3000 states

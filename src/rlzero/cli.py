@@ -207,7 +207,8 @@ def train(
 
     run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
         seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
-        eval_fn=evaluate if eval_every else None, eval_every=eval_every or None)
+        eval_fn=evaluate if eval_every else None, eval_every=eval_every or None,
+        datasets=[d.describe() for d in datasets])
     if publish:
         _publish_run(out, domain)
     typer.echo(f"model in {out / 'model'}")
@@ -385,6 +386,7 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
 def publish_index(
     dataset: Path = typer.Option(..., help="a rendered dataset"),
     episodes: int = typer.Option(10, help="rendered episodes to copy into the small index"),
+    select: str = typer.Option("coverage", help="coverage (reward-free, spread over the states) or first"),
     out: Path = typer.Option(None, help="target (default: artifacts/<domain>/index)"),
 ) -> None:
     """Cut a small committed frame index (frames, 8x8-pixel embeddings, exact index) out of a dataset."""
@@ -394,8 +396,8 @@ def publish_index(
 
     try:
         target = out or index_dir(Dataset.open(dataset).domain)
-        run(dataset, target, episodes=episodes)
-    except DatasetError as exc:
+        run(dataset, target, episodes=episodes, select=select)
+    except (DatasetError, ValueError) as exc:
         _fail(str(exc))
     typer.echo(f"published {target}")
 

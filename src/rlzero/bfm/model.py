@@ -55,6 +55,8 @@ class FBModel(nn.Module):
         super().__init__()
         self.cfg = cfg
         self.domain = domain
+        # what the model was trained on and for how long (written by the trainer; {} when unknown)
+        self.provenance: dict = {}
         self.obs_normalizer = ObsNormalizer(cfg.obs_dim)
         self.backward_map = BackwardMap(cfg)
         self.forward_map = ForwardMap(cfg)
@@ -139,7 +141,8 @@ class FBModel(nn.Module):
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write ``model.safetensors`` then ``config.json``, each atomically."""
-        meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "config": self.cfg.to_dict()}
+        meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.domain, "config": self.cfg.to_dict(),
+                "training": self.provenance}
         return save_model_folder(path, meta, self)
 
     @classmethod
@@ -158,5 +161,6 @@ class FBModel(nn.Module):
                 f"{cfg_path}: checkpoint expects observations of dimension {cfg.obs_dim}, not {expected_obs_dim}"
             )
         model = cls(cfg, domain)
+        model.provenance = dict(meta.get("training") or {})
         load_model_weights(model, path, CheckpointError)
         return model.eval()

@@ -22,6 +22,7 @@ from tqdm import tqdm
 from rlzero.bfm.agent import FBAgent
 from rlzero.bfm.config import FBConfig
 from rlzero.bfm.model import FBModel
+from rlzero.files import atomic_path
 
 CHECKPOINT_FILE = "checkpoint.pt"
 LOG_FILE = "log.csv"
@@ -84,10 +85,8 @@ def _truncate_csv(path: Path, max_step: int) -> None:
     if not rows:
         return
     kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= max_step]
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         csv.writer(f).writerows(kept)
-    os.replace(tmp, path)
 
 
 def _append_csv(path: Path, row: dict[str, float | int]) -> None:
@@ -100,20 +99,28 @@ def _append_csv(path: Path, row: dict[str, float | int]) -> None:
         writer.writerow(list(row.values()))
 
 
-def _save_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, step: int, domain: str) -> None:
+def _save_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, step: int, domain: str,
+                     history: list[dict]) -> None:
     state = {
         "step": step,
         "domain": domain,
         "config": json.dumps(agent.cfg.to_dict(), sort_keys=True),
+        "data_history": json.dumps(history),
         "agent": agent.state_dict(),
         "sampler_generator": sampler.generator.get_state(),
     }
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(state, tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        torch.save(state, tmp)
 
 
-def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain: str) -> int:
+def _data_history(state: dict) -> list[dict]:
+    """Which datasets trained which steps; checkpoints written before this was recorded say so."""
+    if "data_history" in state:
+        return json.loads(state["data_history"])
+    return [{"from_step": 0, "datasets": "not recorded"}] if int(state["step"]) > 0 else []
+
+
+def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain: str) -> tuple[int, list[dict]]:
     state = torch.load(path, weights_only=True)
     saved_cfg = json.loads(state["config"])
     if saved_cfg != agent.cfg.to_dict():
@@ -123,7 +130,7 @@ def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain
         raise ValueError(f"{path}: checkpoint is for domain {state['domain']!r}, not {domain!r}")
     agent.load_state_dict(state["agent"])
     sampler.generator.set_state(state["sampler_generator"])
-    return int(state["step"])
+    return int(state["step"]), _data_history(state)
 
 
 def train(
@@ -139,13 +146,16 @@ def train(
     progress: bool = True,
     eval_fn: EvalFn | None = None,
     eval_every: int | None = None,
+    datasets: list[dict] | None = None,
 ) -> FBModel:
     """Train (or resume training) an FB agent up to ``steps`` gradient steps; return the final model.
 
     Writes ``log.csv`` (mean losses per ``log_every`` steps), ``eval.csv`` (``eval_fn`` results every
     ``eval_every`` steps), ``checkpoint.pt`` (every ``checkpoint_every`` steps and at the end) and the
     inference model in ``model/``. Rerunning with the same arguments after a crash continues from the
-    last checkpoint; rerunning a finished run only rewrites ``model/``.
+    last checkpoint; rerunning a finished run only rewrites ``model/``. ``datasets`` describes the data
+    (see :meth:`rlzero.data.Dataset.describe`); the model's ``provenance`` (``training`` in config.json)
+    lists it per stretch of steps, so a run resumed on other data says which steps saw which.
     """
     if transitions.state.shape[1] != config.obs_dim or transitions.action.shape[1] != config.action_dim:
         raise ValueError(
@@ -159,11 +169,14 @@ def train(
     agent = FBAgent(config, domain=domain, seed=seed)
     sampler = UniformSampler(transitions, config.batch_size, seed=seed)
     if ckpt.exists():
-        start = _load_checkpoint(ckpt, agent, sampler, domain)
+        start, history = _load_checkpoint(ckpt, agent, sampler, domain)
     else:
-        start = 0
+        start, history = 0, []
         if config.obs_norm:
             agent.fit_normalizer(sampler.tensors["state"])
+    data = datasets if datasets is not None else "not recorded"
+    if start < total and (not history or history[-1]["datasets"] != data):
+        history.append({"from_step": start, "datasets": data})
     _truncate_csv(out / LOG_FILE, start)
     _truncate_csv(out / EVAL_FILE, start)
 
@@ -187,9 +200,10 @@ def train(
         if eval_fn is not None and eval_every and (step % eval_every == 0 or step == total):
             _append_csv(out / EVAL_FILE, {"step": step, **eval_fn(agent.to_model(), step)})
         if step % checkpoint_every == 0 or step == total:
-            _save_checkpoint(ckpt, agent, sampler, step, domain)
+            _save_checkpoint(ckpt, agent, sampler, step, domain, history)
     bar.close()
     model = agent.to_model()
+    model.provenance = {"steps": max(start, total), "data": history}
     model.save(out / MODEL_DIR)
     return model
 
@@ -203,5 +217,6 @@ def export_checkpoint(run_dir: str | os.PathLike, target: str | os.PathLike) -> 
     agent = FBAgent(FBConfig.from_dict(json.loads(state["config"])), domain=state["domain"])
     agent.load_state_dict(state["agent"])
     model = agent.to_model()
+    model.provenance = {"steps": int(state["step"]), "data": _data_history(state)}
     model.save(target)
     return model, int(state["step"])

@@ -199,6 +199,13 @@ class Dataset:
     def __len__(self) -> int:
         return self.num_steps
 
+    def describe(self) -> dict:
+        """What a model trained on this dataset should record of it: name, origin, size and a CRC of the
+        episode checksums (equal CRC: the same transitions)."""
+        m = self.manifest
+        return {"name": self.root.name, "explorer": m.explorer, "seed": m.seed, "episodes": self.num_episodes,
+                "steps": self.num_steps, "crc": zlib.crc32(json.dumps(m.checksums).encode())}
+
     @property
     def rendered_episodes(self) -> list[int]:
         return sorted(int(e) for e in self.manifest.frame_checksums)
