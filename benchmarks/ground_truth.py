@@ -5,8 +5,10 @@ Usage:
 
 For every task with a DMC reward (walker stand/walk/run, cheetah run, quadruped stand/walk, stickman
 stand/walk) every method gets the same reference clip: the 32-step window with the highest mean true
-reward among held-out dataset episodes, after the reset transient (rlzero.evaluate.experts; no expert
-policy exists yet), rendered from its physics.
+reward (after the reset transient; rlzero.evaluate.experts), rendered from its physics. ``--expert task-agent``
+(the default) cuts it from the replay of an actor-critic trained online on the task's own reward, a
+policy that shares nothing with RLZero or the baselines: ``rlzero collect --domain D --explorer task:T
+--out data/D-T``. ``--expert dataset`` cuts it from held-out episodes of the reward-free data instead.
 
 * RLZero: ``RLZero.load(domain).from_video(frames)``: project onto the committed index, imitate in closed form.
 * TD3 (TD3+BC) and IQL: trained on the dataset steps with stored embeddings of ``--reward-encoder``; each
@@ -83,6 +85,11 @@ def file_crc(path: Path) -> int:
     return zlib.crc32(path.read_bytes()) if path.exists() else 0
 
 
+def expert_dataset(args, domain: str, task: str) -> Path:
+    """Where ``--expert task-agent`` expects the replay of an agent trained on ``task``."""
+    return args.data_root / f"{domain}-{task}"
+
+
 def blocker(domain: str, data_root: Path, encoder: str) -> str | None:
     """Why ``domain`` cannot be benchmarked here, or None."""
     if not (bfm_dir(domain) / "config.json").exists():
@@ -144,17 +151,18 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
            "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
            "tasks": {}}
     for task in tasks:
-        exclude = sorted(set(index_episodes) | set(train_episodes))
-        clip_key = crc([source.manifest.num_episodes, exclude, args.expert_pool, args.expert_skip, task])
+        expert_data = source if args.expert == "dataset" else Dataset.open(expert_dataset(args, domain, task))
+        exclude = sorted(set(index_episodes) | set(train_episodes)) if expert_data is source else []
+        clip_key = crc([expert_data.manifest.checksums, exclude, args.expert_pool, args.expert_skip, task])
         cached = cache.get("clips", f"{domain}/{task}", clip_key)
         if cached is None:
             t = time.perf_counter()
-            clip = find_expert_clip(source, task, exclude, pool=args.expert_pool, skip=args.expert_skip)
+            clip = find_expert_clip(expert_data, task, exclude, pool=args.expert_pool, skip=args.expert_skip)
             cache.put("clips", f"{domain}/{task}", clip_key, {"clip": clip.summary()})
-            print(f"{domain}/{task}: expert clip from {clip.candidates} held-out episodes in "
+            print(f"{domain}/{task}: expert clip from {clip.candidates} episodes of {expert_data.root} in "
                   f"{time.perf_counter() - t:.0f} s")
         else:
-            clip = ExpertClip.from_summary(source, cached["clip"])
+            clip = ExpertClip.from_summary(expert_data, cached["clip"])
         frames = clip.frames()
         print(f"{domain}/{task}: clip = episode {clip.episode} steps {clip.start}..{clip.start + clip.length - 1}, "
               f"mean reward {clip.mean_reward:.3f}")
@@ -186,7 +194,8 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
                 print(f"{key}: return {np.mean(cell['returns']):.1f}, DM return {np.mean(cell['dm_returns']):.1f}, "
                       f"request {cell['request_s']:.1f} s ({cell['request_cpu_s']:.1f} s CPU)", flush=True)
                 rows.append({"method": method, "seed": seed, **{k: v for k, v in cell.items() if k != "fingerprint"}})
-        out["tasks"][task] = {"clip": clip.summary(), "projection_similarity": float(projection.similarities.mean()),
+        out["tasks"][task] = {"clip": {**clip.summary(), "dataset": expert_data.root.name,
+                                       "explorer": expert_data.manifest.explorer}, "projection_similarity": float(projection.similarities.mean()),
                               "summary": summarise(rows), "cells": rows}
     return out
 
@@ -250,11 +259,13 @@ def markdown(results: dict, argv: list[str]) -> str:
              f"{request_cpu:.1f} min CPU; this invocation (cached cells are not rerun): {s['wall_minutes']:.1f} min "
              f"wall, {s['cpu_minutes']:.1f} min CPU, on this machine's 2 cores shared with other jobs.",
              "",
-             "The expert is the best 32-step window of the task's true reward in held-out dataset episodes, "
-             f"starting after the first {s['expert_skip']} steps of an episode (the reset transient: the body falls "
-             "from its spawn pose); every method gets the same clip. No expert policy exists yet, so this is "
-             "the expert available here; `mean reward` is its per-step mean (x1000 = the return of holding it a whole "
-             "episode). RLZero: project + imitate (closed form) with the committed FB model and index. TD3 = TD3+BC "
+             "The expert is the best 32-step window of the task's true reward "
+             + ("in the replay of an actor-critic trained online on that reward (`rlzero collect --explorer "
+                "task:<task>`, a policy that shares nothing with the methods compared)"
+                if s["expert"] == "task-agent" else "in held-out episodes of the reward-free dataset")
+             + f", starting after the first {s['expert_skip']} steps of an episode (the reset transient: the body "
+             "falls from its spawn pose); every method gets the same clip; `mean reward` is its per-step mean "
+             "(x1000 = the return of holding it a whole episode). RLZero: project + imitate (closed form) with the committed FB model and index. TD3 = TD3+BC "
              "and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected states. "
              "Returns: mean ± std over seeds of each seed's mean over its episodes; DM return: distribution-matching "
              "return (projected states vs dataset states) of the same rollouts. p: two-sided Mann-Whitney U, RLZero "
@@ -273,11 +284,11 @@ def markdown(results: dict, argv: list[str]) -> str:
                   f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
                   f"{d['index_episodes'][0]}..{d['index_episodes'][-1]}; training steps per baseline: "
                   + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
-                  "| task | clip (episode, start) | clip mean reward | mean cosine of projection |",
+                  "| task | clip (dataset, episode, start) | clip mean reward | mean cosine of projection |",
                   "|---|---|---|---|"]
         for task, t in d["tasks"].items():
             c = t["clip"]
-            lines.append(f"| {task} | {c['episode']}, {c['start']} | {c['mean_reward']:.3f} "
+            lines.append(f"| {task} | {c.get('dataset', '?')}, {c['episode']}, {c['start']} | {c['mean_reward']:.3f} "
                          f"(x1000 = {1000 * c['mean_reward']:.0f}) | {t['projection_similarity']:.3f} |")
         lines += ["", "| task | method | true return | DM return | request s (wall / CPU) | p (return) | "
                   "P(RLZero >) return | p (DM return) | P(RLZero >) DM |", "|---|---|---|---|---|---|---|---|---|"]
@@ -300,7 +311,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=None, help="override every baseline's gradient steps")
     parser.add_argument("--reward-encoder", default="efficientnet-lite0",
                         help="stored embeddings the baselines train on (and score similarity with)")
-    parser.add_argument("--expert-pool", type=int, default=100, help="held-out episodes searched for the clip")
+    parser.add_argument("--expert", choices=("task-agent", "dataset"), default="task-agent",
+                        help="cut the clip from <data-root>/<domain>-<task> (a task agent's replay) or from held-out "
+                             "episodes of the reward-free dataset")
+    parser.add_argument("--expert-pool", type=int, default=100, help="episodes searched for the clip")
     parser.add_argument("--expert-skip", type=int, default=100,
                         help="clip windows start after this many steps of an episode (the reset transient)")
     parser.add_argument("--data-root", type=Path, default=Path("data"), help="holds <domain>-rnd datasets")
@@ -314,7 +328,7 @@ def main() -> None:
     start, cpu = time.perf_counter(), time.process_time()
     cache = Cache(args.results / "ground_truth_cells.json", args.fresh)
     results = {"setup": {"seeds": args.seeds, "episodes": args.episodes, "preset": args.preset, "steps": args.steps,
-                         "reward_encoder": args.reward_encoder, "expert_pool": args.expert_pool,
+                         "reward_encoder": args.reward_encoder, "expert": args.expert, "expert_pool": args.expert_pool,
                          "expert_skip": args.expert_skip, "k": K},
                "skipped": {}, "domains": {}}
     for domain in args.domains:
@@ -322,6 +336,16 @@ def main() -> None:
         tasks = [t for t in GT_TASKS[domain] if args.tasks is None or t in args.tasks]
         if reason is None and not tasks:
             reason = f"none of --tasks {args.tasks} is a ground-truth task of {domain} ({', '.join(GT_TASKS[domain])})"
+        if reason is None and args.expert == "task-agent":
+            missing = [t for t in tasks if not (expert_dataset(args, domain, t) / "manifest.json").exists()]
+            for t in missing:
+                note = (f"no task-agent replay at {expert_dataset(args, domain, t)} (`rlzero collect --domain {domain} "
+                        f"--explorer task:{t} --steps 200000 --out {expert_dataset(args, domain, t)}`)")
+                print(f"NOTE: {domain}/{t} skipped: {note}")
+                results["skipped"][f"{domain}/{t}"] = note
+            tasks = [t for t in tasks if t not in missing]
+            if not tasks:
+                continue
         if reason:
             print(f"NOTE: {domain} skipped: {reason}")
             results["skipped"][domain] = reason

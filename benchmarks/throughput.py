@@ -91,6 +91,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=600)
     parser.add_argument("--domains", nargs="+", default=["walker", "cheetah", "quadruped", "stickman"])
     args = parser.parse_args()
+    load_before = os.getloadavg()[0]
     rows = {}
     for domain in args.domains:
         row = {}
@@ -101,11 +102,14 @@ def main() -> None:
         row["render_default_quality_fps_1p"] = _rate(_render_rate, (domain, args.frames // 3, False), 1)
         rows[domain] = row
         print(domain, json.dumps(row))
+    load = {"before": load_before, "after": os.getloadavg()[0], "cores": os.cpu_count()}
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "throughput.json").write_text(json.dumps({"config": vars(args), "domains": rows}, indent=2))
+    (RESULTS / "throughput.json").write_text(json.dumps({"config": vars(args), "load_average_1min": load,
+                                                         "domains": rows}, indent=2))
     cols = list(next(iter(rows.values())))
     lines = ["# Collection and rendering throughput (median of 3; 2p = two processes together)", "",
-             f"`python benchmarks/throughput.py --steps {args.steps} --frames {args.frames}`", "",
+             f"`python benchmarks/throughput.py --steps {args.steps} --frames {args.frames}`; 1-minute load average "
+             f"{load['before']:.2f} before, {load['after']:.2f} after, on {load['cores']} cores.", "",
              "| domain | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     lines += [f"| {d} | " + " | ".join(f"{r[c]:.0f}" for c in cols) + " |" for d, r in rows.items()]
     (RESULTS / "throughput.md").write_text("\n".join(lines) + "\n")

@@ -86,6 +86,30 @@ def test_training_steps_lower_the_loss_on_synthetic_clips():
     assert np.mean([m["loss"] for m in losses[-5:]]) < np.mean([m["loss"] for m in losses[:5]])
 
 
+def test_embed_norm_spreads_near_parallel_embeddings_and_is_saved(trained, tmp_path):
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=16)
+    emb = base + 0.02 * np.linalg.norm(base) * rng.normal(size=(200, 16))
+    emb /= np.linalg.norm(emb, axis=1, keepdims=True)
+    assert (emb @ emb.T).mean() > 0.99
+    model = ImagineModel(tiny_cfg(16))
+    model.fit_embedding_stats(emb)
+    z = (torch.from_numpy(emb).float() - model.embed_mean) / model.embed_scale
+    assert torch.allclose(z.mean(0), torch.zeros(16), atol=1e-5) and (z.std(0) > 0.9).all()
+    model.save(tmp_path / "m")
+    assert torch.equal(ImagineModel.load(tmp_path / "m").embed_scale, model.embed_scale)
+    # a model saved without the option (as before it existed) loads, with no statistics to fit
+    cfg = json.loads((tmp_path / "m" / "config.json").read_text())
+    del cfg["config"]["embed_norm"]
+    plain = ImagineModel(ImagineConfig.from_dict(cfg["config"]))
+    assert not hasattr(plain, "embed_mean")
+    with pytest.raises(ImagineError, match="embed_norm off"):
+        plain.fit_embedding_stats(emb)
+    # the trainer fits them on the training clips before the first update
+    run, trained_model = trained
+    assert trained_model.cfg.embed_norm and trained_model.embed_mean.abs().sum() > 0
+
+
 def test_imagine_gives_uint8_clips_and_the_clock_wraps_at_the_clip_length(trained, pixels, walker):
     _, model = trained
     e = pixels.encode_clips([walker.frames(0, 16)[::2]])[0]

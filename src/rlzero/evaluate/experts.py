@@ -1,10 +1,12 @@
-"""Expert reference clips for the ground-truth benchmark, cut from the dataset itself.
+"""Expert reference clips for the ground-truth benchmark, cut from a dataset.
 
-No expert policy exists in this project yet, so the expert available here is the best stretch of the
-reward-free data: for a task, the window of ``length`` steps (32 by default) with the highest mean true
-reward, among episodes that RLZero's retrieval index does not hold (and any others the caller
-excludes, such as a baseline's training episodes), so that retrieval cannot simply find the clip itself.
-Its frames are rendered from the window's stored physics states, exactly like the dataset's.
+For a task, the clip is the window of ``length`` steps (32 by default) with the highest mean true reward
+in a dataset. That dataset is best the replay of an agent trained online on the task's reward
+(``rlzero collect --explorer task:<task>``), an expert that shares nothing with the methods compared; it
+can also be the reward-free data itself, among episodes that RLZero's retrieval index does not hold (and
+any others the caller excludes, such as a baseline's training episodes), so that retrieval cannot simply
+find the clip itself. Its frames are rendered from the window's stored physics states, exactly like the
+dataset's.
 
 Windows start after the reset transient (``skip`` steps, 100 by default): DMC drops the body from a
 random pose above the floor, and while it falls its torso is high and upright enough to score as

@@ -26,6 +26,12 @@ class ImagineConfig(Config):
     steps. ``decode_frames`` time steps per clip are decoded for the pixel losses (0: all of them), the
     CPU saver: the GRU still runs over the whole clip. Only the first ``posterior_clips`` clips of a
     batch (0: all) take the posterior (frame encoder) pass; every clip trains the imagination pass.
+
+    ``embed_norm`` standardises each embedding dimension (statistics of the training clips) before it
+    conditions the model. Clip embeddings of one domain are nearly parallel (pooled EfficientNet features
+    of walker clips: mean pairwise cosine 0.91, their mean has norm 0.95), so unstandardised they barely
+    move the condition and the model learns one generic clip; the paper's InternVideo2 space is less
+    crowded, so `paper` leaves it off.
     """
 
     embed_dim: int
@@ -53,6 +59,7 @@ class ImagineConfig(Config):
     decode_frames: int = 0
     posterior_clips: int = 0
     num_steps: int = 300_000
+    embed_norm: bool = False
 
     def __post_init__(self) -> None:
         if self.embed_dim <= 0:
@@ -96,6 +103,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         decode_frames=4,
         posterior_clips=2,
         num_steps=20_000,
+        embed_norm=True,
     ),
 }
 

@@ -126,6 +126,19 @@ class ImagineModel(nn.Module):
         self.frame_encoder = ConvEncoder(cfg.depth, cfg.top_mult)
         self.posterior = _mlp(cfg.deter + self.frame_encoder.out_dim, cfg.hidden, 2 * cfg.stoch)
         self.decoder = ConvDecoder(cfg.deter + cfg.stoch, cfg.depth, cfg.top_mult)
+        if cfg.embed_norm:
+            self.register_buffer("embed_mean", torch.zeros(cfg.embed_dim))
+            self.register_buffer("embed_scale", torch.ones(cfg.embed_dim))
+
+    def fit_embedding_stats(self, embeddings: np.ndarray | torch.Tensor) -> None:
+        """Per-dimension mean and scale of (unit) training embeddings, for ``embed_norm``. The scale is
+        floored at a tenth of the mean std, so dimensions that never vary in training cannot blow up."""
+        if not self.cfg.embed_norm:
+            raise ImagineError("this model's config has embed_norm off; it keeps no embedding statistics")
+        e = F.normalize(torch.as_tensor(np.asarray(embeddings, dtype=np.float32)), dim=-1)
+        std = e.std(0)
+        self.embed_mean.copy_(e.mean(0))
+        self.embed_scale.copy_(torch.sqrt(std**2 + (0.1 * std.mean()) ** 2))
 
     # ---- the latent dynamics ---------------------------------------------------------------------
 
@@ -135,6 +148,8 @@ class ImagineModel(nn.Module):
 
     def conditions(self, e: torch.Tensor, steps: int) -> torch.Tensor:
         """``[B, steps, cond_dim]`` from unit embeddings ``[B, embed_dim]``."""
+        if self.cfg.embed_norm:
+            e = (e - self.embed_mean) / self.embed_scale
         time = time_onehot(steps, self.cfg.clip_length).to(e.dtype)
         x = torch.cat([e[:, None].expand(-1, steps, -1), time[None].expand(e.shape[0], -1, -1)], dim=-1)
         return self.condition(x)

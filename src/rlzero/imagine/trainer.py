@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from ..bfm.trainer import _append_csv, _truncate_csv
 from ..data.store import Dataset, DatasetError
-from ..files import atomic_write_text
+from ..files import atomic_path, atomic_write_text
 from .aligner import aligner_loss
 from .clips import ClipSet, build_clip_set, split_episodes
 from .config import ImagineConfig
@@ -124,9 +124,8 @@ def _config_json(cfg: ImagineConfig) -> str:
 def _save_checkpoint(path: Path, learner: ImagineLearner, step: int) -> None:
     state = {"step": step, "config": _config_json(learner.cfg), "domain": learner.model.domain,
              "encoder": json.dumps(learner.model.encoder_spec, sort_keys=True), "learner": learner.state_dict()}
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(state, tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        torch.save(state, tmp)
 
 
 def _load_checkpoint(path: Path, learner: ImagineLearner) -> int:
@@ -196,6 +195,8 @@ def train(
     learner = ImagineLearner(cfg, domain=ds.domain, encoder_spec=encoder.spec, seed=seed)
     ckpt = out / CHECKPOINT_FILE
     start = _load_checkpoint(ckpt, learner) if ckpt.exists() else 0
+    if not start and cfg.embed_norm:
+        learner.model.fit_embedding_stats(train_clips.embeddings)
     _truncate_csv(out / LOG_FILE, start)
     _truncate_csv(out / EVAL_FILE, start)
 
