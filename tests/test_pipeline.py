@@ -58,6 +58,23 @@ def test_api_projects_in_domain_clip_onto_itself_and_returns_a_policy(artefacts)
     assert np.isclose(np.linalg.norm(z2), np.sqrt(8), atol=1e-4)
 
 
+def test_published_index_keeps_no_frames_and_renders_them_again_from_physics(artefacts):
+    from rlzero.data import Dataset
+    from rlzero.evaluate.experts import episodes_in
+
+    source, index = Dataset.open(artefacts / "data"), Dataset.open(artefacts / "walker" / "index")
+    assert not index.manifest.frames_stored and not (index.root / "arrays.zarr" / "frame").exists()
+    assert index.rendered_episodes == [0, 1]
+    chosen = episodes_in(source, index)
+    assert len(chosen) == 2
+    for i, e in enumerate(chosen):  # the renderer is deterministic: the frames that were embedded come back
+        np.testing.assert_array_equal(index.frames(i * 1000, i * 1000 + 50), source.frames(e * 1000, e * 1000 + 50))
+    rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=index.root)
+    result = rz.from_video(source.frames(chosen[0] * 1000 + 200, chosen[0] * 1000 + 216))
+    np.testing.assert_array_equal(result.projection.retrieved_frames[2:],
+                                  source.frames(chosen[0] * 1000 + 202, chosen[0] * 1000 + 216))
+
+
 def test_imitate_command_writes_every_output(artefacts, tmp_path):
     r = _cli("imitate", str(artefacts / "clip.mp4"), "--domain", "walker", "--task", "stand", "--out",
              str(tmp_path / "o"), "--json", env={"RLZERO_ARTIFACTS": str(artefacts)})

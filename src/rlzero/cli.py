@@ -386,7 +386,8 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
 def publish_index(
     dataset: Path = typer.Option(..., help="a rendered dataset"),
     episodes: int = typer.Option(10, help="rendered episodes to copy into the small index"),
-    select: str = typer.Option("coverage", help="coverage (reward-free, spread over the states) or first"),
+    select: str = typer.Option("frames", help="frames or states (reward-free, most coverage of the dataset's "
+                               "frame embeddings or states) or first"),
     out: Path = typer.Option(None, help="target (default: artifacts/<domain>/index)"),
 ) -> None:
     """Cut a small committed frame index (frames, 8x8-pixel embeddings, exact index) out of a dataset."""

@@ -71,7 +71,7 @@ class RLZero:
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
-             encoder: str = DEFAULT_ENCODER, k: int = 3, kind: str = "exact") -> RLZero:
+             encoder: str = DEFAULT_ENCODER, k: int = 3, kind: str = "chunked") -> RLZero:
         get_domain(domain)
         model_dir = Path(model_dir) if model_dir else bfm_dir(domain)
         if not (model_dir / "config.json").exists():

@@ -49,6 +49,9 @@ class Manifest:
     checksums: list[int] = field(default_factory=list)
     frame_checksums: dict[str, int] = field(default_factory=dict)
     format_version: int = FORMAT_VERSION
+    # False: the frames of the rendered episodes are not kept on disk but rendered again from the stored
+    # physics when read (a committed index ships its embeddings and states, not its 64x64 frames)
+    frames_stored: bool = True
 
     @property
     def num_steps(self) -> int:
@@ -312,7 +315,8 @@ class Dataset:
             )
 
     def frames(self, start: int = 0, stop: int | None = None) -> np.ndarray:
-        """Frames of steps [start, stop); every episode touched must have been rendered."""
+        """Frames of steps [start, stop); every episode touched must have been rendered (for a dataset
+        that does not store its frames, they are rendered again from the physics states)."""
         stop = self.num_steps if stop is None else stop
         length = self.manifest.episode_length
         eps = range(start // length, (stop - 1) // length + 1) if stop > start else range(0)
@@ -322,6 +326,10 @@ class Dataset:
                 f"{self.root}: episodes {missing[:5]}{'...' if len(missing) > 5 else ''} have no frames; "
                 f"run `rlzero render --dataset {self.root}`"
             )
+        if not self.manifest.frames_stored:
+            from .render import render_physics
+
+            return render_physics(self.domain, self.read("physics", start, stop))
         frames = self.read("frame", start, stop)
         for e in eps:
             lo, hi = e * length - start, (e + 1) * length - start

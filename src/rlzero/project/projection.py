@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..data.render import render_physics
 from ..encoders import Encoder, make_encoder
 from ..files import atomic_path
 from .index import ProjectionIndex
@@ -57,9 +58,12 @@ def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarra
 def retrieved_frames(index: ProjectionIndex, steps: np.ndarray) -> np.ndarray | None:
     """The dataset frames at ``steps``, or None where one of them lies in an episode without frames
     (an index embedded from physics)."""
-    rendered = set(index.dataset.rendered_episodes)
-    if not all(int(s) // index.dataset.manifest.episode_length in rendered for s in steps):
+    ds = index.dataset
+    rendered = set(ds.rendered_episodes)
+    if not all(int(s) // ds.manifest.episode_length in rendered for s in steps):
         return None
+    if not ds.manifest.frames_stored:
+        return render_physics(ds.domain, _read_rows(index, "physics", steps))
     return _read_rows(index, "frame", steps)
 
 

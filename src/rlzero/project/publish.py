@@ -2,10 +2,13 @@
 
 A projection can only return states the index holds, so the few episodes that ship should cover as much
 of the dataset as possible. By default they are chosen reward-free, by greedy facility location on the
-standardised proprioceptive states: each pick is the episode that most shortens the mean distance from a
-random sample of all rendered states to its nearest chosen state. The chosen episodes are copied, frames
-included, into a new dataset, embedded with 8x8 pixels (192-d: a 10-episode index is a few MB) and indexed
-exactly.
+very embeddings the projection searches (``frames``: 8x8 pixels of every 10th frame): each pick is the
+episode that most shortens the mean distance from a random sample of all rendered frames to its nearest
+chosen frame. ``states`` does the same on the proprioceptive states, ``first`` takes the first episodes
+(benchmarks/index_selection.py compares them). The chosen episodes are copied into a new dataset
+without their frames (``frames_stored=False``: they are rendered again from physics when shown, and for
+embedding here), embedded with 8x8 pixels (192-d) and searched exactly by chunked matmul, so an episode
+costs ~1 MB instead of ~4 MB with frames and a FAISS copy of the stacks.
 """
 
 from __future__ import annotations
@@ -19,12 +22,14 @@ from ..data import Dataset, DatasetError
 from ..encoders import make_encoder
 from .index import build_index
 
-SELECTIONS = ("coverage", "first")
+SELECTIONS = ("frames", "states", "first")
+INDEX_KIND = "chunked"  # what RLZero.load searches a published index with
 
 
 def select_covering(episode_states: list[np.ndarray], n: int, *, refs: int = 4000, seed: int = 0) -> list[int]:
-    """Indices of ``n`` episodes chosen greedily to minimise the mean nearest-state distance of ``refs``
-    states sampled from all of them (features standardised over the pool)."""
+    """Indices of ``n`` episodes chosen greedily to minimise the mean nearest-row distance of ``refs`` rows
+    sampled from all of them (per-episode feature rows: states or frame embeddings, standardised over the
+    pool)."""
     if not 1 <= n <= len(episode_states):
         raise ValueError(f"cannot choose {n} of {len(episode_states)} episodes")
     pool = np.concatenate(episode_states).astype(np.float64)
@@ -49,9 +54,9 @@ def select_covering(episode_states: list[np.ndarray], n: int, *, refs: int = 400
     return chosen
 
 
-def publish_index(source: str | Path, target: str | Path, *, episodes: int = 10, select: str = "coverage",
+def publish_index(source: str | Path, target: str | Path, *, episodes: int = 10, select: str = "frames",
                   pixel_size: int = 8, stride: int = 10) -> Path:
-    """Copy ``episodes`` rendered episodes (``select``: ``coverage`` or the ``first``) into an indexed dataset."""
+    """Copy ``episodes`` rendered episodes, chosen by ``select`` (see the module), into an indexed dataset."""
     if select not in SELECTIONS:
         raise ValueError(f"unknown selection {select!r}; known: {', '.join(SELECTIONS)}")
     if episodes < 1:
@@ -62,11 +67,15 @@ def publish_index(source: str | Path, target: str | Path, *, episodes: int = 10,
         raise DatasetError(f"{source} has only {len(rendered)} rendered episodes, {episodes} asked; "
                            f"run `rlzero render --dataset {source}` first")
     length = src.manifest.episode_length
+    encoder = make_encoder("pixels", size=pixel_size)
     if select == "first":
         chosen = rendered[:episodes]
     else:
-        states = [src.read("state", e * length, (e + 1) * length)[::stride] for e in rendered]
-        chosen = sorted(rendered[i] for i in select_covering(states, episodes))
+        if select == "states":
+            features = [src.read("state", e * length, (e + 1) * length)[::stride] for e in rendered]
+        else:
+            features = [encoder.encode_images(src.frames(e * length, (e + 1) * length)[::stride]) for e in rendered]
+        chosen = sorted(rendered[i] for i in select_covering(features, episodes))
     target = Path(target)
     if target.exists():
         shutil.rmtree(target)
@@ -76,13 +85,10 @@ def publish_index(source: str | Path, target: str | Path, *, episodes: int = 10,
                          explorer=f"{m.explorer} (episodes {', '.join(map(str, chosen))} of {Path(source).name}, "
                                   f"chosen by {select})",
                          seed=m.seed)
-    dst.ensure_frame_array()
+    dst.manifest.frames_stored = False
     for i, e in enumerate(chosen):
         dst.append_episode(src.episode(e))
-        frames = src.frames(e * length, (e + 1) * length)
-        dst.ensure_frame_array()
-        dst.write_frames(i, frames)
         dst.manifest.frame_checksums[str(i)] = src.manifest.frame_checksums[str(e)]
         dst.commit()
-    build_index(Dataset.open(target), make_encoder("pixels", size=pixel_size), k=3, kind="exact")
+    build_index(Dataset.open(target), encoder, k=3, kind=INDEX_KIND)
     return target

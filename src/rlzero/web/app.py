@@ -50,7 +50,7 @@ class WebConfig:
     seed: int = 0
     keep_outputs: int = 100
     index_dataset: Path | None = None
-    index_kind: str = "exact"
+    index_kind: str = "chunked"
 
     @property
     def max_upload_bytes(self) -> int:

@@ -24,7 +24,8 @@ def serve(
     keep_outputs: int = typer.Option(100, help="request folders kept; older ones are deleted (0: keep all)"),
     index_dataset: Path = typer.Option(None, help="indexed dataset to project onto (one --domain only; "
                                                   "default: artifacts/<domain>/index)"),
-    index_kind: str = typer.Option("exact", help="chunked, exact, ivf or hnsw (an index built by `rlzero index`)"),
+    index_kind: str = typer.Option("chunked", help="chunked (stacks only, exact), exact, ivf or hnsw "
+                                   "(an index built by `rlzero index`)"),
 ) -> None:
     """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
     behaviour videos side by side with the stage timings."""
