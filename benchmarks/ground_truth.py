@@ -206,7 +206,7 @@ def run_cell(method: str, rz: RLZero, frames: np.ndarray, data, rewards, reward_
     cores are shared, so wall time depends on the other jobs; CPU time much less)."""
     t, c = time.perf_counter(), time.process_time()
     if method == "rlzero":
-        result = rz.from_video(frames)
+        result = rz.from_video(frames, with_frames=False)  # the retrieved frames are for pictures only
         policy, before = result.policy.act, (0.0, 0.0)
         wall = result.timings["project_s"] + result.timings["imitate_s"]  # without reading the video
     elif method == "smodice":

@@ -26,21 +26,21 @@ SELECTIONS = ("frames", "states", "first")
 INDEX_KIND = "chunked"  # what RLZero.load searches a published index with
 
 
-def select_covering(episode_states: list[np.ndarray], n: int, *, refs: int = 4000, seed: int = 0) -> list[int]:
+def select_covering(episode_rows: list[np.ndarray], n: int, *, refs: int = 4000, seed: int = 0) -> list[int]:
     """Indices of ``n`` episodes chosen greedily to minimise the mean nearest-row distance of ``refs`` rows
     sampled from all of them (per-episode feature rows: states or frame embeddings, standardised over the
     pool)."""
-    if not 1 <= n <= len(episode_states):
-        raise ValueError(f"cannot choose {n} of {len(episode_states)} episodes")
-    pool = np.concatenate(episode_states).astype(np.float64)
+    if not 1 <= n <= len(episode_rows):
+        raise ValueError(f"cannot choose {n} of {len(episode_rows)} episodes")
+    pool = np.concatenate(episode_rows).astype(np.float64)
     mean, std = pool.mean(0), pool.std(0) + 1e-6
     rng = np.random.default_rng(seed)
     ref = (pool[rng.choice(len(pool), size=min(refs, len(pool)), replace=False)] - mean) / std
     ref_sq = (ref**2).sum(1)
-    # nearest[r, e]: distance from reference state r to the closest state of episode e
-    nearest = np.empty((len(ref), len(episode_states)))
-    for e, states in enumerate(episode_states):
-        x = (states - mean) / std
+    # nearest[r, e]: distance from reference row r to the closest row of episode e
+    nearest = np.empty((len(ref), len(episode_rows)))
+    for e, rows in enumerate(episode_rows):
+        x = (rows - mean) / std
         d2 = ref_sq[:, None] - 2 * ref @ x.T + (x**2).sum(1)[None]
         nearest[:, e] = np.sqrt(np.maximum(d2.min(1), 0.0))
     chosen: list[int] = []
