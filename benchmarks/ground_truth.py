@@ -195,7 +195,8 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
                       f"request {cell['request_s']:.1f} s ({cell['request_cpu_s']:.1f} s CPU)", flush=True)
                 rows.append({"method": method, "seed": seed, **{k: v for k, v in cell.items() if k != "fingerprint"}})
         out["tasks"][task] = {"clip": {**clip.summary(), "dataset": expert_data.root.name,
-                                       "explorer": expert_data.manifest.explorer}, "projection_similarity": float(projection.similarities.mean()),
+                                       "explorer": expert_data.manifest.explorer},
+                              "projection_similarity": float(projection.similarities.mean()),
                               "summary": summarise(rows), "cells": rows}
     return out
 
@@ -265,7 +266,8 @@ def markdown(results: dict, argv: list[str]) -> str:
                 if s["expert"] == "task-agent" else "in held-out episodes of the reward-free dataset")
              + f", starting after the first {s['expert_skip']} steps of an episode (the reset transient: the body "
              "falls from its spawn pose); every method gets the same clip; `mean reward` is its per-step mean "
-             "(x1000 = the return of holding it a whole episode). RLZero: project + imitate (closed form) with the committed FB model and index. TD3 = TD3+BC "
+             "(x1000 = the return of holding it a whole episode). RLZero: project + imitate (closed form) with the "
+             "committed FB model and index. TD3 = TD3+BC "
              "and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected states. "
              "Returns: mean ± std over seeds of each seed's mean over its episodes; DM return: distribution-matching "
              "return (projected states vs dataset states) of the same rollouts. p: two-sided Mann-Whitney U, RLZero "
@@ -288,7 +290,7 @@ def markdown(results: dict, argv: list[str]) -> str:
                   "|---|---|---|---|"]
         for task, t in d["tasks"].items():
             c = t["clip"]
-            lines.append(f"| {task} | {c.get('dataset', '?')}, {c['episode']}, {c['start']} | {c['mean_reward']:.3f} "
+            lines.append(f"| {task} | {c['dataset']}, {c['episode']}, {c['start']} | {c['mean_reward']:.3f} "
                          f"(x1000 = {1000 * c['mean_reward']:.0f}) | {t['projection_similarity']:.3f} |")
         lines += ["", "| task | method | true return | DM return | request s (wall / CPU) | p (return) | "
                   "P(RLZero >) return | p (DM return) | P(RLZero >) DM |", "|---|---|---|---|---|---|---|---|---|"]
@@ -339,8 +341,9 @@ def main() -> None:
         if reason is None and args.expert == "task-agent":
             missing = [t for t in tasks if not (expert_dataset(args, domain, t) / "manifest.json").exists()]
             for t in missing:
-                note = (f"no task-agent replay at {expert_dataset(args, domain, t)} (`rlzero collect --domain {domain} "
-                        f"--explorer task:{t} --steps 200000 --out {expert_dataset(args, domain, t)}`)")
+                path = expert_dataset(args, domain, t)
+                note = (f"no task-agent replay at {path} (`rlzero collect --domain {domain} --explorer task:{t} "
+                        f"--steps 200000 --out {path}`)")
                 print(f"NOTE: {domain}/{t} skipped: {note}")
                 results["skipped"][f"{domain}/{t}"] = note
             tasks = [t for t in tasks if t not in missing]

@@ -37,7 +37,12 @@ from rlzero.data.render import render_physics  # noqa: E402
 from rlzero.evaluate.rollout import rollout  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
-from rlzero.project.publish import SELECTIONS, publish_index  # noqa: E402
+from rlzero.project.publish import (  # noqa: E402
+    SELECTIONS,
+    nearest_distances,
+    publish_index,
+    standardised_sample,
+)
 
 RESULTS = Path(__file__).parent / "results"
 CLIP, STRIDE = 32, 2
@@ -45,16 +50,8 @@ CLIP, STRIDE = 32, 2
 
 def coverage(pool: np.ndarray, index_states: np.ndarray, refs: int = 4000) -> float:
     """Mean distance from ``refs`` pool states to their nearest index state, standardised by the pool."""
-    mean, std = pool.mean(0), pool.std(0) + 1e-6
-    rng = np.random.default_rng(1)
-    ref = (pool[rng.choice(len(pool), min(refs, len(pool)), replace=False)] - mean) / std
-    x = (index_states - mean) / std
-    nearest = np.full(len(ref), np.inf)
-    for a in range(0, len(x), 2000):
-        part = x[a : a + 2000]
-        d2 = (ref**2).sum(1)[:, None] - 2 * ref @ part.T + (part**2).sum(1)[None]
-        nearest = np.minimum(nearest, d2.min(1))
-    return float(np.sqrt(np.maximum(nearest, 0)).mean())
+    ref, mean, std = standardised_sample(pool, refs, seed=1)
+    return float(nearest_distances(ref, (index_states - mean) / std).mean())
 
 
 def main() -> None:

@@ -26,23 +26,33 @@ SELECTIONS = ("frames", "states", "first")
 INDEX_KIND = "chunked"  # what RLZero.load searches a published index with
 
 
+def standardised_sample(pool: np.ndarray, refs: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``refs`` rows drawn from ``pool`` and standardised by its per-column mean and std (also returned)."""
+    pool = pool.astype(np.float64)
+    mean, std = pool.mean(0), pool.std(0) + 1e-6
+    rng = np.random.default_rng(seed)
+    return (pool[rng.choice(len(pool), size=min(refs, len(pool)), replace=False)] - mean) / std, mean, std
+
+
+def nearest_distances(ref: np.ndarray, rows: np.ndarray, chunk: int = 2000) -> np.ndarray:
+    """Euclidean distance from each row of ``ref`` to its nearest row of ``rows`` (in chunks of rows)."""
+    ref_sq = (ref**2).sum(1)
+    best = np.full(len(ref), np.inf)
+    for a in range(0, len(rows), chunk):
+        part = rows[a : a + chunk]
+        best = np.minimum(best, (ref_sq[:, None] - 2 * ref @ part.T + (part**2).sum(1)[None]).min(1))
+    return np.sqrt(np.maximum(best, 0.0))
+
+
 def select_covering(episode_rows: list[np.ndarray], n: int, *, refs: int = 4000, seed: int = 0) -> list[int]:
     """Indices of ``n`` episodes chosen greedily to minimise the mean nearest-row distance of ``refs`` rows
     sampled from all of them (per-episode feature rows: states or frame embeddings, standardised over the
     pool)."""
     if not 1 <= n <= len(episode_rows):
         raise ValueError(f"cannot choose {n} of {len(episode_rows)} episodes")
-    pool = np.concatenate(episode_rows).astype(np.float64)
-    mean, std = pool.mean(0), pool.std(0) + 1e-6
-    rng = np.random.default_rng(seed)
-    ref = (pool[rng.choice(len(pool), size=min(refs, len(pool)), replace=False)] - mean) / std
-    ref_sq = (ref**2).sum(1)
+    ref, mean, std = standardised_sample(np.concatenate(episode_rows), refs, seed)
     # nearest[r, e]: distance from reference row r to the closest row of episode e
-    nearest = np.empty((len(ref), len(episode_rows)))
-    for e, rows in enumerate(episode_rows):
-        x = (rows - mean) / std
-        d2 = ref_sq[:, None] - 2 * ref @ x.T + (x**2).sum(1)[None]
-        nearest[:, e] = np.sqrt(np.maximum(d2.min(1), 0.0))
+    nearest = np.stack([nearest_distances(ref, (rows - mean) / std) for rows in episode_rows], axis=1)
     chosen: list[int] = []
     current = np.full(len(ref), np.inf)
     for _ in range(n):
