@@ -3,7 +3,7 @@
 Usage: python benchmarks/coverage.py --rnd data/walker-rnd --random data/walker-random [--steps 200000]
 
 Both datasets are cut to the same number of steps (the first ``--steps``). Reported per explorer: the share
-of steps with the torso upright and high (the states a stand/walk policy needs), the mean of every task's
+of steps in a rare, task-relevant state (torso upright and high; for cheetah, moving fast), the mean of every task's
 reward relabelled from physics, and the number of occupied cells of a 2-D PCA projection fitted on both
 datasets together (a 40x40 grid over the joint range). Writes benchmarks/results/coverage_<domain>.json,
 .md and .png.
@@ -28,16 +28,28 @@ RESULTS = Path(__file__).parent / "results"
 GRID = 40
 
 
-def upright_and_high(domain: str, env, physics: np.ndarray) -> np.ndarray:
-    """Per step: torso upright (cos > 0.9) and its height in the top band of a standing body."""
+RARE_POSE = {
+    "walker": "torso upright and high",
+    "stickman": "torso upright and high",
+    "quadruped": "torso upright and high",
+    "cheetah": "moving faster than 1 m/s",
+}
+
+
+def rare_pose(domain: str, env, physics: np.ndarray) -> np.ndarray:
+    """Per step: the body in a state its tasks need and random actions seldom reach (``RARE_POSE``).
+
+    Walker, stickman and quadruped: torso upright (cos > 0.9) and in the top band of a standing body's
+    height. Cheetah cannot fall, so its rare states are fast ones (the run tasks pay for speed).
+    """
     p = env.physics
 
     def check() -> bool:
         if domain == "quadruped":
-            return p.torso_upright() > 0.9 and p.named.data.xpos["torso", "z"] > 0.45
+            return bool(p.torso_upright() > 0.9 and p.named.data.xpos["torso", "z"] > 0.45)
         if domain == "cheetah":
-            return p.named.data.xpos["torso", "z"] > 0.6 or abs(p.named.data.qpos["rooty"]) > 1.0
-        return p.torso_upright() > 0.9 and p.torso_height() > 1.0  # walker and stickman
+            return bool(abs(float(p.named.data.qvel["rootx"][0])) > 1.0)
+        return bool(p.torso_upright() > 0.9 and p.torso_height() > 1.0)  # walker and stickman
 
     return np.asarray(env.map_physics(physics, check), bool)
 
@@ -68,12 +80,12 @@ def main() -> None:
     proj = {k: ((s - mean) / std) @ vt[:2].T for k, s in states.items()}
     lo, hi = np.percentile(np.concatenate(list(proj.values())), [0.5, 99.5], axis=0)
 
-    result = {"domain": domain, "steps": steps, "sample": len(idx), "explorers": {}}
+    result = {"domain": domain, "steps": steps, "sample": len(idx), "rare_pose": RARE_POSE[domain], "explorers": {}}
     for name in sets:
         phys = data[name]["physics"][:steps][idx]
         cells = np.floor((proj[name] - lo) / (hi - lo) * GRID).clip(0, GRID - 1).astype(int)
         result["explorers"][name] = {
-            "upright_and_high_share": float(upright_and_high(domain, env, phys).mean()),
+            "rare_pose_share": float(rare_pose(domain, env, phys).mean()),
             "pca_cells_occupied": int(len({(a, b) for a, b in cells})),
             "state_std_mean": float(states[name].std(0).mean()),
             "mean_reward": {t: float(env.reward(t, phys).mean()) for t in env.spec.tasks},
@@ -84,7 +96,7 @@ def main() -> None:
         ax.hist2d(proj[name][:, 0], proj[name][:, 1], bins=GRID, range=[[lo[0], hi[0]], [lo[1], hi[1]]],
                   cmap="viridis", cmin=1)
         r = result["explorers"][name]
-        ax.set_title(f"{name}: {r['pca_cells_occupied']} cells, upright&high {r['upright_and_high_share']:.1%}")
+        ax.set_title(f"{name}: {r['pca_cells_occupied']} cells, {RARE_POSE[domain]} {r['rare_pose_share']:.1%}")
         ax.set_xlabel("PC 1")
     axes[0].set_ylabel("PC 2")
     fig.suptitle(f"{domain}: visited states, first {steps} steps (PCA of standardised states)")
@@ -99,11 +111,11 @@ def main() -> None:
         "",
         f"`python benchmarks/coverage.py --rnd {args.rnd} --random {args.random} --steps {args.steps}`",
         "",
-        "| explorer | upright & high | PCA cells (of 1600) | " + " | ".join(f"mean r {t}" for t in tasks) + " |",
+        f"| explorer | {RARE_POSE[domain]} | PCA cells (of 1600) | " + " | ".join(f"mean r {t}" for t in tasks) + " |",
         "|---|---|---|" + "---|" * len(tasks),
     ]
     for name, r in result["explorers"].items():
-        lines.append(f"| {name} | {r['upright_and_high_share']:.2%} | {r['pca_cells_occupied']} | "
+        lines.append(f"| {name} | {r['rare_pose_share']:.2%} | {r['pca_cells_occupied']} | "
                      + " | ".join(f"{r['mean_reward'][t]:.3f}" for t in tasks) + " |")
     (RESULTS / f"coverage_{domain}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
