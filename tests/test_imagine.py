@@ -18,7 +18,7 @@ from rlzero.encoders import EncoderError
 from rlzero.imagine import ImagineConfig, ImagineError, ImagineModel, make_clip_encoder, preset
 from rlzero.imagine.clips import ClipSet, build_clip_set, clip_starts, split_episodes
 from rlzero.imagine.inference import Imaginer, video_clip
-from rlzero.imagine.mapper import LatentMapper, MapperConfig, clips_of_episode, train_mapper
+from rlzero.imagine.mapper import LatentMapper, MapperConfig, clips_of_episode, rollout_groups, train_mapper
 from rlzero.imagine.model import time_onehot
 from rlzero.imagine.trainer import CHECKPOINT_FILE, ImagineLearner, train
 from rlzero.imagine.video_encoders import InternVideo2Encoder, PooledFrameEncoder
@@ -358,6 +358,13 @@ def test_mapper_learns_a_toy_map_and_round_trips(tmp_path):
     np.testing.assert_array_equal(LatentMapper.load(tmp_path / "m", expected_domain="walker").infer(e[:3]), out)
     with pytest.raises(ImagineError, match="12-d embeddings"):
         mapper.infer(np.ones(3))
+    z_rollout = np.repeat(rng.normal(size=(20, 5)), 30, axis=0)  # 20 rollouts of 30 clips each
+    groups = rollout_groups(z_rollout)
+    assert sorted(np.bincount(groups).tolist()) == [30] * 20
+    _, by_rollout = train_mapper(MapperConfig(**{**cfg.to_dict(), "num_steps": 2}), e, z, groups=groups)
+    assert by_rollout["val_split"] == "rollouts" and by_rollout["val_pairs"] == 2 * 30
+    with pytest.raises(ValueError, match="two groups"):
+        train_mapper(cfg, e, z, groups=np.zeros(600))
     with pytest.raises(ValueError, match="holds no clip"):
         MapperConfig(embed_dim=1, z_dim=1, episode_steps=40, subsample=8, clip_frames=8)
     frames, states = np.arange(20), np.arange(20) * 10

@@ -153,7 +153,7 @@ def train_mapper(
     from ..bfm import CheckpointError, FBModel
     from ..encoders import EncoderError
     from .inference import MAPPER_DIR
-    from .mapper import MapperConfig, bfm_fingerprint, generate_data
+    from .mapper import MapperConfig, bfm_fingerprint, generate_data, rollout_groups
     from .mapper import train_mapper as fit
 
     torch.set_num_threads(1)
@@ -167,8 +167,9 @@ def train_mapper(
         cfg = MapperConfig(embed_dim=enc.dim, z_dim=fb.cfg.z_dim, episodes=episodes, episode_steps=episode_steps,
                            num_steps=steps)
         data = generate_data(fb, enc, cfg, run / "data", seed=seed, progress=not quiet)
-        mapper, stats = fit(cfg, data["embedding"], data["z_imit"], domain=domain, encoder_spec=enc.spec,
-                            bfm=bfm_fingerprint(fb), seed=seed, progress=not quiet)
+        mapper, stats = fit(cfg, data["embedding"], data["z_imit"], groups=rollout_groups(data["z_rollout"]),
+                            domain=domain, encoder_spec=enc.spec, bfm=bfm_fingerprint(fb), seed=seed,
+                            progress=not quiet)
     except (CheckpointError, EncoderError, ValueError) as exc:
         _fail(str(exc))
     mapper.save(run / "model")

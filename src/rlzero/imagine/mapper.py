@@ -180,18 +180,35 @@ def cosine_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     return -F.cosine_similarity(pred, target, dim=-1).mean()
 
 
-def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, domain: str = "",
-                 encoder_spec: dict | None = None, bfm: str = "", seed: int = 0, val_fraction: float = 0.1,
-                 progress: bool = False) -> tuple[LatentMapper, dict[str, float]]:
+def rollout_groups(z_rollout: np.ndarray) -> np.ndarray:
+    """Per pair, the index of the rollout it was cut from (each rollout has its own z, drawn at random)."""
+    return np.unique(np.asarray(z_rollout), axis=0, return_inverse=True)[1].reshape(-1)
+
+
+def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, groups: np.ndarray | None = None,
+                 domain: str = "", encoder_spec: dict | None = None, bfm: str = "", seed: int = 0,
+                 val_fraction: float = 0.1, progress: bool = False) -> tuple[LatentMapper, dict[str, float]]:
     """Fit the mapper on (e, z_imit); returns it and its cosines: validation before and after training, and
-    that of the constant guess (the training targets' mean), the bar a mapper must clear."""
+    that of the constant guess (the training targets' mean), the bar a mapper must clear.
+
+    With ``groups`` (the rollout of each pair, ``rollout_groups``) validation holds out whole rollouts:
+    clips of one rollout look alike and have near-equal targets, so a split of single clips measures
+    memory rather than generalisation."""
     if len(embeddings) != len(z) or len(z) < 2:
         raise ValueError(f"need at least two (embedding, z) pairs of equal count, got {len(embeddings)} and {len(z)}")
     torch.manual_seed(seed)
     gen = torch.Generator().manual_seed(seed)
-    perm = torch.randperm(len(z), generator=gen)
-    n_val = max(1, int(val_fraction * len(z)))
-    val, tr = perm[:n_val], perm[n_val:]
+    ids = np.arange(len(z)) if groups is None else np.asarray(groups).reshape(-1)
+    if len(ids) != len(z):
+        raise ValueError(f"groups has {len(ids)} entries for {len(z)} pairs")
+    unique = np.unique(ids)
+    if len(unique) < 2:
+        raise ValueError("validation needs at least two groups (rollouts)")
+    order = unique[torch.randperm(len(unique), generator=gen).numpy()]
+    held = order[: max(1, int(round(val_fraction * len(unique))))]
+    is_val = np.isin(ids, held)
+    val, tr = torch.from_numpy(np.flatnonzero(is_val)), torch.from_numpy(np.flatnonzero(~is_val))
+    n_val = len(val)
     e = F.normalize(torch.from_numpy(np.asarray(embeddings, np.float32)), dim=-1)
     zt = torch.from_numpy(np.asarray(z, np.float32))
     mapper = LatentMapper(cfg, domain, encoder_spec, bfm)
@@ -212,5 +229,5 @@ def train_mapper(cfg: MapperConfig, embeddings: np.ndarray, z: np.ndarray, *, do
         opt.step()
         first = float(loss.detach()) if first is None else first
     stats.update({"train_loss_first": first, "train_loss_last": float(loss.detach()), "val_cos_end": val_cos(),
-                  "train_pairs": len(tr), "val_pairs": n_val})
+                  "train_pairs": len(tr), "val_pairs": n_val, "val_split": "pairs" if groups is None else "rollouts"})
     return mapper.eval(), stats
