@@ -26,7 +26,9 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -107,7 +109,11 @@ def write_markdown(report: dict, path: Path) -> None:
     lines = [
         "# Warm latency: a 32-frame video to a policy",
         "",
-        f"Dataset `{report['dataset']}`, encoder `{report['encoder']}` (k = 3 mean stacks), query "
+        f"`{report['command']}`",
+        "",
+        f"Dataset `{report['dataset']}` ({report['dataset_id']['steps']:,} steps, explorer "
+        f"{report['dataset_id']['explorer']}, seed {report['dataset_id']['seed']}, episode CRC "
+        f"{report['dataset_id']['crc']}), encoder `{report['encoder']}` (k = 3 mean stacks), query "
         f"`{report['video']}` ({report['frames']} frames); median of {report['repeats']} warm requests after one "
         f"warm-up; torch 1 thread, FAISS {report['faiss_threads']} thread(s), on a shared 2-core machine "
         f"({report['machine']}; 1-minute load average {report['load_average_1min']['start']} at the start, "
@@ -156,7 +162,8 @@ def main() -> None:
                for kind in args.kind or ["exact", "ivf"]]
     video = args.video.resolve()
     video = video.relative_to(REPO) if video.is_relative_to(REPO) else video
-    report = {"dataset": str(args.dataset), "encoder": args.encoder, "video": str(video), "frames": frames,
+    report = {"command": shlex.join(["python", *sys.argv]), "dataset": str(args.dataset),
+              "dataset_id": ds.describe(), "encoder": args.encoder, "video": str(video), "frames": frames,
               "repeats": args.repeats, "faiss_threads": args.threads,
               "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs",
               "load_average_1min": {"start": round(load_before[0], 2), "end": round(os.getloadavg()[0], 2)},

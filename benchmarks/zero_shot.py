@@ -3,8 +3,10 @@
 Usage: python benchmarks/zero_shot.py [--domains walker stickman ...] [--episodes 10]
 
 For every task of every domain with a model in artifacts/<domain>/bfm: z = normalise(E[r(s) B(s)]) over the
-shipped relabelled subsample, pi_z rolled out for ``--episodes`` seeded episodes, mean +- std of the true
-return. The floors are those of the BFM issue. Writes benchmarks/results/zero_shot.json and .md.
+shipped relabelled subsample (the paper's z), and the same from mean-centred rewards (``reward_inference``'s
+``center``), pi_z rolled out for ``--episodes`` seeded episodes, mean +- std of the true return. The floors
+are those of the BFM issue. Writes benchmarks/results/zero_shot.json and .md; rows of domains not named in
+``--domains`` are kept from the last run.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from rlzero.artifacts import bfm_dir  # noqa: E402
 from rlzero.bfm import FBModel  # noqa: E402
 from rlzero.envs import DOMAINS, get_domain  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 FLOORS = {
@@ -47,33 +50,49 @@ def main() -> None:
     parser.add_argument("--domains", nargs="+", default=list(DOMAINS))
     parser.add_argument("--episodes", type=int, default=10)
     args = parser.parse_args()
-    results = {}
+    path = RESULTS / "zero_shot.json"
+    # domains not evaluated now keep their earlier rows (each row says which model and command made it)
+    results = json.loads(path.read_text())["results"] if path.exists() else {}
     for domain in args.domains:
         folder = bfm_dir(domain)
         if not (folder / "config.json").exists():
             print(f"{domain}: no model at {folder}, skipped")
+            results.pop(domain, None)
             continue
         model = FBModel.load(folder, expected_domain=domain)
         data = InferenceData.load(folder / INFERENCE_FILE)
-        results[domain] = {"train": train_facts(folder), "tasks": {}}
+        results[domain] = {"train": train_facts(folder), "episodes": args.episodes, "tasks": {},
+                           "command": f"python benchmarks/zero_shot.py --domains {domain} --episodes {args.episodes}"}
         for task in get_domain(domain).spec.tasks:
             start = time.perf_counter()
             r = zero_shot(model, data, task, episodes=args.episodes, seed=0)
-            results[domain]["tasks"][task] = {"mean": r.mean, "std": r.std, "floor": FLOORS.get((domain, task)),
+            c = zero_shot(model, data, task, episodes=args.episodes, seed=0, center=True)
+            results[domain]["tasks"][task] = {"mean": r.mean, "std": r.std, "centred_mean": c.mean,
+                                              "centred_std": c.std, "floor": FLOORS.get((domain, task)),
                                               "seconds": time.perf_counter() - start}
-            print(domain, task, f"{r.mean:.1f} +- {r.std:.1f}")
+            print(domain, task, f"{r.mean:.1f} +- {r.std:.1f}, centred {c.mean:.1f} +- {c.std:.1f}")
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "zero_shot.json").write_text(json.dumps({"episodes": args.episodes, "results": results}, indent=2))
+    atomic_write_text(path, json.dumps({"results": results}, indent=2))
     lines = ["# Zero-shot returns of the committed FB models (reward inference, ground-truth return)", "",
-             f"`python benchmarks/zero_shot.py --episodes {args.episodes}`; mean +- std over {args.episodes} episodes.",
-             "", "| domain | task | return | floor | met | gradient steps |", "|---|---|---|---|---|---|"]
-    for domain, d in results.items():
+             "Mean +- std over each row's episodes (seeds 0..n-1). `return`: the paper's z = normalise(E[r B]); "
+             "`centred`: the same from r - E[r], which changes no policy's ranking in DMC's episodes but drops "
+             "the E[r] E[B] pull toward the data's average state. `met` compares each with the floor. "
+             "`train min` is the wall time of the training log's steps on this machine's shared cores.", "",
+             "| domain | task | return | centred | floor | met (return / centred) | gradient steps | train min | "
+             "command |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for domain in [d for d in DOMAINS if d in results]:
+        d = results[domain]
         for task, r in d["tasks"].items():
             floor = r["floor"]
-            met = "" if floor is None else ("yes" if r["mean"] >= floor else "**no**")
-            lines.append(f"| {domain} | {task} | {r['mean']:.1f} +- {r['std']:.1f} | {floor or ''} | {met} | "
-                         f"{d['train'].get('gradient_steps', '')} |")
-    (RESULTS / "zero_shot.md").write_text("\n".join(lines) + "\n")
+            met = "" if floor is None else " / ".join("yes" if m >= floor else "**no**"
+                                                      for m in (r["mean"], r["centred_mean"]))
+            minutes = d["train"].get("train_minutes")
+            lines.append(f"| {domain} | {task} | {r['mean']:.1f} +- {r['std']:.1f} | "
+                         f"{r['centred_mean']:.1f} +- {r['centred_std']:.1f} | {floor or ''} | {met} | "
+                         f"{d['train'].get('gradient_steps', '')} | {'' if minutes is None else round(minutes)} | "
+                         f"`{d.get('command', '')}` |")
+    atomic_write_text(RESULTS / "zero_shot.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

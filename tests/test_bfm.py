@@ -197,6 +197,11 @@ def test_shapes_and_normalisation():
     np.testing.assert_allclose(np.linalg.norm(model.project_z(np.ones(d) * 5)), math.sqrt(d), rtol=1e-5)
     zr = model.reward_inference(states, np.arange(20.0))
     np.testing.assert_allclose(np.linalg.norm(zr), math.sqrt(d), rtol=1e-5)
+    # centring removes a constant offset: r and r + 7 give one centred z, but two uncentred ones
+    zc = model.reward_inference(states, np.arange(20.0), center=True)
+    np.testing.assert_allclose(model.reward_inference(states, np.arange(20.0) + 7, center=True), zc, atol=1e-5)
+    np.testing.assert_allclose(zc, model.reward_inference(states, np.arange(20.0) - 9.5), atol=1e-5)
+    assert not np.allclose(model.reward_inference(states, np.arange(20.0) + 7), zr, atol=1e-3)
     np.testing.assert_allclose(model.goal_inference(states[3]), b[3], rtol=1e-5, atol=1e-6)
     assert model.act(states[0], z[0]).shape == (ACT,)
     actions = model.act(states, z[0])

@@ -50,8 +50,12 @@ def test_eval_json_reports_ground_truth_returns(run_dir):
              str(run_dir / "run" / "model"), "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert out["task"] == "stand" and len(out["returns"]) == 2
+    assert out["task"] == "stand" and len(out["returns"]) == 2 and out["centred_rewards"] is False
     assert 0 <= out["return_mean"] <= 1000
+    r = _cli("eval", "--domain", "walker", "--task", "stand", "--episodes", "1", "--model",
+             str(run_dir / "run" / "model"), "--center-rewards", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["centred_rewards"] is True
 
 
 def test_train_and_eval_errors(run_dir, tmp_path):

@@ -273,6 +273,8 @@ def evaluate(
     episodes: int = typer.Option(10),
     model: Path = typer.Option(None, help="FB model folder (default: the committed artifacts/<domain>/bfm)"),
     seed: int = typer.Option(0),
+    center: bool = typer.Option(False, "--center-rewards", help="infer z from mean-centred rewards "
+                                "(not the paper's; often better, see benchmarks/results/zero_shot.md)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
     """Zero-shot reward inference for a task, rolled out and scored with its ground-truth reward."""
@@ -297,10 +299,10 @@ def evaluate(
     except CheckpointError as exc:
         _fail(str(exc))
     start = time.perf_counter()
-    result = zero_shot(fb, inference, task, episodes=episodes, seed=seed)
-    summary = {"domain": domain, "task": task, "episodes": episodes, "return_mean": result.mean,
-               "return_std": result.std, "returns": result.returns.tolist(), "model": str(folder),
-               "seconds": time.perf_counter() - start}
+    result = zero_shot(fb, inference, task, episodes=episodes, seed=seed, center=center)
+    summary = {"domain": domain, "task": task, "episodes": episodes, "centred_rewards": center,
+               "return_mean": result.mean, "return_std": result.std, "returns": result.returns.tolist(),
+               "model": str(folder), "seconds": time.perf_counter() - start}
     if as_json:
         typer.echo(json.dumps(summary))
     else:

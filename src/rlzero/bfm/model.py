@@ -116,13 +116,19 @@ class FBModel(nn.Module):
         """``n`` z drawn uniformly on the sqrt(d) sphere (the Gaussian half of FB's training z)."""
         return project_z(torch.randn(n, self.cfg.z_dim, generator=generator)).numpy()
 
-    def reward_inference(self, states: ArrayLike, rewards: ArrayLike) -> np.ndarray:
-        """z_r = normalise(E[r(s) B(s)]) over states drawn from the training distribution."""
+    def reward_inference(self, states: ArrayLike, rewards: ArrayLike, *, center: bool = False) -> np.ndarray:
+        """z_r = normalise(E[r(s) B(s)]) over states drawn from the training distribution.
+
+        ``center`` subtracts the sample's mean reward first. In episodes without termination (all of DMC's)
+        a constant reward shift changes no policy's ranking, and with exact F and B it shifts every Q by the
+        same constant; but it adds E[r] E[B], a pull toward the data's average state, which a learnt F does
+        not cancel. The paper's z is the uncentred one (the default).
+        """
         s = self._states(states).reshape(-1, self.cfg.obs_dim)
         r = as_tensor(rewards).reshape(-1)
         if r.shape[0] != s.shape[0]:
             raise ValueError(f"{s.shape[0]} states but {r.shape[0]} rewards")
-        return z_from_weighted_b(self.backward_torch(s), r).numpy()
+        return z_from_weighted_b(self.backward_torch(s), r - r.mean() if center else r).numpy()
 
     def goal_inference(self, state: ArrayLike) -> np.ndarray:
         s = self._states(state).reshape(-1, self.cfg.obs_dim)

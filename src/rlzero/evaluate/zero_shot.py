@@ -70,8 +70,10 @@ class InferenceData:
         return cls(tensors["states"], rewards)
 
 
-def zero_shot(model: FBModel, data: InferenceData, task: str, *, episodes: int = 10, seed: int = 0) -> Rollouts:
+def zero_shot(model: FBModel, data: InferenceData, task: str, *, episodes: int = 10, seed: int = 0,
+              center: bool = False) -> Rollouts:
+    """pi_z for the task's inferred z (``center``: from mean-centred rewards, see ``reward_inference``)."""
     if task not in data.rewards:
         raise ValueError(f"no rewards for task {task!r}; known: {', '.join(data.rewards)}")
-    z = model.reward_inference(data.states, data.rewards[task])
+    z = model.reward_inference(data.states, data.rewards[task], center=center)
     return rollout(model.domain, lambda s: model.act(s, z), task=task, episodes=episodes, seed=seed)
