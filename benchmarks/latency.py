@@ -43,6 +43,7 @@ from rlzero.encoders import make_encoder  # noqa: E402
 from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import ArtefactError, RLZero  # noqa: E402
 from rlzero.project import build_index, load_video  # noqa: E402
+from rlzero.project.embeddings import embeddings_folder  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 REPO = Path(__file__).resolve().parents[1]
@@ -56,8 +57,18 @@ def median_stages(runs: list[dict[str, float]]) -> dict[str, dict[str, float]]:
                                    "max": max(r[k] for r in runs)} for k in runs[0]}
 
 
+def dataset_encoder(ds: Dataset, name: str):
+    """The encoder as the dataset's saved embeddings were built (a committed index: 8x8 pixels), else the default."""
+    encoder = make_encoder(name)
+    meta = embeddings_folder(ds.root, encoder.key) / "meta.json"
+    if meta.exists():
+        spec = json.loads(meta.read_text())["spec"]
+        return make_encoder(spec["encoder"], **spec["config"])
+    return encoder
+
+
 def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: int, prompt: str) -> dict:
-    encoder = make_encoder(encoder_name)
+    encoder = dataset_encoder(ds, encoder_name)
     start = time.perf_counter()
     build_index(ds, encoder, k=3, kind=kind, progress=True)
     build_s = time.perf_counter() - start
@@ -96,7 +107,7 @@ def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: 
         prompt_result = {"status": "ok", "seconds": time.perf_counter() - start}
     except ArtefactError as exc:
         prompt_result = {"status": "pending", "reason": str(exc)}
-    return {"kind": kind, "index_rows": rows, "episodes": len(rz.index.embeddings.meta.episodes),
+    return {"kind": kind, "encoder_spec": encoder.spec, "index_rows": rows, "episodes": len(rz.index.embeddings.meta.episodes),
             "index_build_or_reuse_s": round(build_s, 2), "cold_load_s": round(load_s, 3),
             "first_request_s": {k.removesuffix("_s"): round(v, 4) for k, v in first.items()},
             "stages_s": {k: {m: round(v, 4) for m, v in s.items()} for k, s in stages.items()},
@@ -120,6 +131,9 @@ def write_markdown(report: dict, path: Path) -> None:
         f"{report['load_average_1min']['end']} at the end: other jobs were running, so these are upper bounds). "
         f"Target: video -> policy (load video + project + imitate) <= {TARGET_S:.0f} s with "
         f"an index of >= {TARGET_ROWS:,} frames.",
+        "",
+        f"Encoder configuration: {report['results'][0]['encoder_spec']['config']} "
+        f"({report['results'][0]['encoder_spec']['dim']}-d).",
         "",
         "| index | frames indexed | load video ms | project ms | imitate ms | **video -> policy ms** | "
         "frames for the picture ms | cold load s | target met |",

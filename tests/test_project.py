@@ -157,6 +157,19 @@ def test_pose_index_is_built_from_physics_and_projects_rendered_frames(tmp_path)
     assert np.all(proj.indices < 2 * L)
 
 
+def test_embeddings_of_another_configuration_are_replaced_only_on_purpose(tmp_path):
+    ds = tiny_dataset(tmp_path / "ds", "walker", episodes=2, length=L)
+    build_index(ds, PixelEncoder(size=8), k=3, kind="chunked")
+    with pytest.raises(EmbeddingError, match="rlzero index --rebuild"):
+        build_index(ds, PixelEncoder(size=16), k=3, kind="chunked")
+    assert ProjectionIndex.load(ds, PixelEncoder(size=8), k=3, kind="chunked").spec["config"] == {"size": 8}
+    res = CliRunner().invoke(app, ["index", "--dataset", str(ds.root), "--kind", "chunked", "--quiet"])
+    assert res.exit_code == 2 and "rebuild them on purpose" in res.output
+    res = CliRunner().invoke(app, ["index", "--dataset", str(ds.root), "--kind", "chunked", "--rebuild", "--quiet"])
+    assert res.exit_code == 0, res.output
+    assert ProjectionIndex.load(ds, PixelEncoder(size=16), k=3, kind="chunked").spec["config"] == {"size": 16}
+
+
 def test_cli_index_then_project_writes_states_and_a_picture(tmp_path, walker):
     runner = CliRunner()
     res = runner.invoke(app, ["index", "--dataset", str(walker.root), "--encoder", "pixels", "--kind", "exact", "--quiet"])

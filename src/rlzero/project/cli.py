@@ -40,6 +40,7 @@ def index(
     stack: str = typer.Option("mean", help="mean or concat of the k frame embeddings"),
     kind: str = typer.Option(DEFAULT_KIND, help="exact (FAISS flat), hnsw, ivf, or chunked (stacks only)"),
     max_steps: int = typer.Option(None, help="embed only the episodes covering the first N steps"),
+    rebuild: bool = typer.Option(False, help="embed again, replacing saved embeddings of this encoder"),
     quiet: bool = typer.Option(False),
 ) -> None:
     """Embed a dataset's frames and build a frame-stack index (once per dataset, encoder, k and kind)."""
@@ -52,7 +53,8 @@ def index(
         ds = Dataset.open(dataset)
         enc = _encoder(encoder, model)
         t = time.perf_counter()
-        path = build_index(ds, enc, k=k, stack=stack, kind=kind, max_steps=max_steps, progress=not quiet)
+        path = build_index(ds, enc, k=k, stack=stack, kind=kind, max_steps=max_steps, progress=not quiet,
+                           rebuild=rebuild)
     except (DatasetError, EncoderError, EmbeddingError, ValueError) as exc:
         _fail(str(exc))
     typer.echo(f"{path} ({time.perf_counter() - t:.1f} s)")

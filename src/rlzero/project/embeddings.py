@@ -135,7 +135,10 @@ def open_embeddings(ds: Dataset, encoder: Encoder | str, spec: dict[str, Any] | 
 def build_embeddings(ds: Dataset, encoder: Encoder, *, max_steps: int | None = None, chunk_episodes: int = 10,
                      progress: bool = False, rebuild: bool = False) -> FrameEmbeddings:
     """Embed every rendered episode (all episodes for physics-based encoders) or those covering the first
-    ``max_steps`` steps; reuses saved embeddings of the same encoder and episodes unless ``rebuild``."""
+    ``max_steps`` steps; reuses saved embeddings of the same encoder and episodes unless ``rebuild``.
+
+    Embeddings of the same encoder with another configuration (e.g. 8x8 instead of 16x16 pixels) are not
+    replaced without ``rebuild``: the dataset may be a committed index whose projection depends on them."""
     episodes = _available_episodes(ds, encoder)
     L = ds.manifest.episode_length
     if max_steps is not None:
@@ -143,6 +146,15 @@ def build_embeddings(ds: Dataset, encoder: Encoder, *, max_steps: int | None = N
     if not episodes:
         raise DatasetError(f"{ds.root} has no rendered episodes to embed; run `rlzero render --dataset {ds.root}`")
     folder = embeddings_folder(ds.root, encoder.key)
+    meta_path = folder / "meta.json"
+    if not rebuild and meta_path.exists():
+        try:
+            saved_spec = json.loads(meta_path.read_text()).get("spec")
+        except json.JSONDecodeError:
+            saved_spec = None
+        if saved_spec is not None and saved_spec != encoder.spec:
+            raise EmbeddingError(f"{folder} holds {encoder.key} embeddings built with {saved_spec}, not "
+                                 f"{encoder.spec}; rebuild them on purpose (`rlzero index --rebuild`)")
     if not rebuild:
         try:
             found = open_embeddings(ds, encoder)
