@@ -273,8 +273,8 @@ def evaluate(
     episodes: int = typer.Option(10),
     model: Path = typer.Option(None, help="FB model folder (default: the committed artifacts/<domain>/bfm)"),
     seed: int = typer.Option(0),
-    center: bool = typer.Option(False, "--center-rewards", help="infer z from mean-centred rewards "
-                                "(not the paper's; often better, see benchmarks/results/zero_shot.md)"),
+    center: bool = typer.Option(False, "--center-rewards", help="infer z from mean-centred rewards (not the "
+                                "paper's; better on some tasks, worse on others: benchmarks/results/zero_shot.md)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
     """Zero-shot reward inference for a task, rolled out and scored with its ground-truth reward."""
