@@ -39,7 +39,7 @@ import torch  # noqa: E402
 
 from rlzero.artifacts import REPO_ARTIFACTS  # noqa: E402
 from rlzero.data.store import Dataset
-from rlzero.encoders import make_encoder  # noqa: E402
+from rlzero.encoders import encoder_from_spec, make_encoder  # noqa: E402
 from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import ArtefactError, RLZero  # noqa: E402
 from rlzero.project import build_index, load_video  # noqa: E402
@@ -62,8 +62,7 @@ def dataset_encoder(ds: Dataset, name: str):
     encoder = make_encoder(name)
     meta = embeddings_folder(ds.root, encoder.key) / "meta.json"
     if meta.exists():
-        spec = json.loads(meta.read_text())["spec"]
-        return make_encoder(spec["encoder"], **spec["config"])
+        return encoder_from_spec(json.loads(meta.read_text())["spec"])
     return encoder
 
 

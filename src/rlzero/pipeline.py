@@ -19,7 +19,7 @@ import numpy as np
 from .artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
 from .bfm import FBModel
 from .data import Dataset
-from .encoders import EncoderError, make_encoder
+from .encoders import EncoderError, encoder_from_spec
 from .envs import get_domain
 from .evaluate.video import rollout_frames, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
@@ -66,7 +66,7 @@ class RLZero:
         self.dataset_states = dataset_states
         self.domain = model.domain
         # built once: rebuilding per request (EfficientNet, SigLIP load weights) would dominate latency
-        self.encoder = make_encoder(index.spec["encoder"], **index.spec["config"])
+        self.encoder = encoder_from_spec(index.spec)
         self._imaginer: Imaginer | None = None
 
     @classmethod

@@ -32,4 +32,9 @@ def make_encoder(name: str, **config: Any) -> Encoder:
     raise EncoderError(f"unknown encoder {name!r}; choose one of: {', '.join(ENCODERS)}")
 
 
-__all__ = ["ENCODERS", "Encoder", "EncoderError", "l2_normalize", "make_encoder"]
+def encoder_from_spec(spec: dict[str, Any]) -> Encoder:
+    """The encoder a saved ``Encoder.spec`` describes (embeddings, indexes), with the same configuration."""
+    return make_encoder(spec["encoder"], **spec["config"])
+
+
+__all__ = ["ENCODERS", "Encoder", "EncoderError", "encoder_from_spec", "l2_normalize", "make_encoder"]

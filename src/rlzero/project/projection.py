@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..data.render import render_physics
-from ..encoders import Encoder, make_encoder
+from ..encoders import Encoder, encoder_from_spec
 from ..files import atomic_path
 from .index import ProjectionIndex
 from .stacks import stack_embeddings
@@ -74,7 +74,7 @@ def project_video(frames: Sequence[np.ndarray] | np.ndarray, index: ProjectionIn
     ``encoder`` defaults to the one the index was built with (rebuilt from its stored config); one
     passed in must have the same spec, or :class:`IndexMismatchError` is raised.
     """
-    encoder = encoder or make_encoder(index.spec["encoder"], **index.spec["config"])
+    encoder = encoder or encoder_from_spec(index.spec)
     index.check_encoder(encoder)
     rgb = to_rgb_frames(frames)
     small = resize_frames(rgb)

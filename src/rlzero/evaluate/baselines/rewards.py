@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...encoders import Encoder, make_encoder
+from ...encoders import Encoder, encoder_from_spec
 from ...encoders.base import l2_normalize
 from ...project.embeddings import FrameEmbeddings
 from ...project.stacks import stack_embeddings
@@ -24,8 +24,7 @@ from .common import OfflineData
 
 def embedding_encoder(emb: FrameEmbeddings) -> Encoder:
     """The encoder that made ``emb``, rebuilt from its stored spec (so a query cannot use another one)."""
-    spec = emb.meta.spec
-    return make_encoder(spec["encoder"], **spec["config"])
+    return encoder_from_spec(emb.meta.spec)
 
 
 def video_query(frames: np.ndarray, encoder: Encoder, k: int = 3, mode: str = "mean") -> np.ndarray:
