@@ -1,6 +1,7 @@
 """The train/eval commands end to end on a tiny dataset and a tiny FB net."""
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -9,6 +10,7 @@ import pytest
 import torch
 from _tiny import tiny_dataset
 
+from rlzero.bfm import FBModel
 from rlzero.data.collect import collect
 from rlzero.data.store import Dataset
 from rlzero.envs import make
@@ -110,3 +112,41 @@ def test_train_refuses_mixed_or_repeated_datasets(run_dir, tmp_path):
     assert not (tmp_path / "x").exists()
     with pytest.raises(ValueError, match="datasets of one domain are needed, got cheetah, walker"):
         InferenceData.from_dataset([Dataset.open(run_dir / "data"), Dataset.open(tmp_path / "cheetah")])
+
+
+def test_train_warm_starts_from_a_published_model(run_dir, tmp_path):
+    """A run without a checkpoint goes on from a published model: same networks and normaliser, steps and
+    learning curve continued, and the provenance says it was a warm start."""
+    published = tmp_path / "published"
+    shutil.copytree(run_dir / "run" / "model", published)
+    shutil.copy(run_dir / "run" / "eval.csv", published / "train_eval.csv")
+    collect("walker", "random", 1000, tmp_path / "other", seed=2, progress=False)
+    run = tmp_path / "warm"
+    r = _cli("train", "--domain", "walker", "--dataset", str(tmp_path / "other"), "--out", str(run), "--init",
+             str(published), "--steps", "41", "--eval-every", "41", "--eval-episodes", "1", "--quiet", *TINY)
+    assert r.returncode == 0, r.stderr
+    before = FBModel.load(published).state_dict()
+    after = torch.load(run / "checkpoint.pt", weights_only=True)["agent"]["model"]
+    # the normaliser is the published one, not refitted on the new dataset
+    torch.testing.assert_close(after["obs_normalizer.mean"], before["obs_normalizer.mean"])
+    # one Adam step (lr 3e-4) moves each weight by about lr; a fresh initialisation would be far away
+    gaps = [(after[k] - v).abs().max().item() for k, v in before.items() if v.is_floating_point()]
+    assert 0 < max(gaps) < 1e-3
+    record = json.loads((run / "model" / "config.json").read_text())["training"]
+    assert record["steps"] == 41 and record["data"][0]["from_step"] == 0
+    assert record["data"][-1]["from_step"] == 40 and "warm_start" in record["data"][-1]
+    assert [d["name"] for d in record["data"][-1]["datasets"]] == ["other"]
+    assert [row.split(",")[0] for row in (run / "eval.csv").read_text().splitlines()[1:]] == ["20", "40", "41"]
+    for args, message in [
+        (["--steps", "40"], "init model has trained 40 steps already"),
+        (["--steps", "50", "--set", "z_dim=4"], "init model was trained with a different config"),
+    ]:
+        r = _cli("train", "--domain", "walker", "--dataset", str(tmp_path / "other"), "--out", str(tmp_path / "x"),
+                 "--init", str(published), "--quiet", *TINY, *args)
+        assert r.returncode == 2 and message in r.stderr, r.stderr
+        assert not (tmp_path / "x").exists()
+    tiny_dataset(tmp_path / "cheetah", "cheetah", episodes=1, render=False)
+    r = _cli("train", "--domain", "cheetah", "--dataset", str(tmp_path / "cheetah"), "--out", str(tmp_path / "x"),
+             "--init", str(published))
+    assert r.returncode == 2 and "checkpoint is for domain 'walker', not 'cheetah'" in r.stderr, r.stderr
+    assert not (tmp_path / "x").exists()

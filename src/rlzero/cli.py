@@ -158,15 +158,19 @@ def train(
     seed: int = typer.Option(0),
     threads: int = typer.Option(2, help="torch threads (1 is faster when other jobs share the cores)"),
     publish: bool = typer.Option(False, help="copy the final model into artifacts/<domain>/bfm"),
+    init: Path = typer.Option(None, help="warm-start a run without a checkpoint from this published model folder "
+                              "(e.g. artifacts/walker/bfm): its networks go on training, Adam starts fresh"),
     quiet: bool = typer.Option(False),
 ) -> None:
     """Train a Forward-Backward model on one or more datasets (checkpoints, resumes after a kill)."""
     import numpy as np
     import torch
 
-    from .bfm import FBConfig
+    import shutil
+
+    from .bfm import CheckpointError, FBConfig, FBModel
     from .bfm import preset as make_preset
-    from .bfm.trainer import Transitions
+    from .bfm.trainer import CHECKPOINT_FILE, Transitions, check_warm_start
     from .bfm.trainer import train as run
     from .data.store import Dataset, DatasetError
     from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
@@ -195,7 +199,18 @@ def train(
     keys = ("state", "action", "next_state")
     parts = [d.load(keys=keys) for d in datasets]
     data = parts[0] if len(parts) == 1 else {k: np.concatenate([part[k] for part in parts]) for k in keys}
+    start_from = None
+    if init is not None and not (out / CHECKPOINT_FILE).exists():
+        try:
+            start_from = FBModel.load(init, expected_domain=domain)
+            check_warm_start(config, start_from, domain, config.num_steps if steps is None else steps)
+        except (CheckpointError, ValueError) as exc:
+            _fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
+    if start_from is not None:  # the published training curve, continued by this run
+        for name in ("log.csv", "eval.csv"):
+            if (init / f"train_{name}").exists() and not (out / name).exists():
+                shutil.copy(init / f"train_{name}", out / name)
     inference_path = out / INFERENCE_FILE
     if not inference_path.exists():
         InferenceData.from_dataset(datasets).save(inference_path)
@@ -208,7 +223,7 @@ def train(
     run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
         seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
         eval_fn=evaluate if eval_every else None, eval_every=eval_every or None,
-        datasets=[d.describe() for d in datasets])
+        datasets=[d.describe() for d in datasets], init=start_from)
     if publish:
         _publish_run(out, domain)
     typer.echo(f"model in {out / 'model'}")

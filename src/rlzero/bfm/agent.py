@@ -115,6 +115,12 @@ class FBAgent:
         self.generator = torch.Generator().manual_seed(seed + 1)
         self._mask = offdiag_mask(cfg.batch_size)
 
+    def load_model(self, model: FBModel) -> None:
+        """Take a trained model's networks and normaliser; the targets restart as copies of them."""
+        self.model.load_state_dict(model.state_dict())
+        self.target_forward.load_state_dict(self.model.forward_map.state_dict())
+        self.target_backward.load_state_dict(self.model.backward_map.state_dict())
+
     def fit_normalizer(self, states: torch.Tensor) -> None:
         self.model.obs_normalizer.fit(states)
 

@@ -3,6 +3,11 @@
 Resuming is exact: the checkpoint holds networks, targets, Adam state, both RNG states and the step,
 and log/eval rows written after the last checkpoint (by a run that was killed) are dropped on resume,
 so the CSV files read as one uninterrupted run.
+
+A run can also start from a published inference model (``init``) when its checkpoint is gone, e.g. on a
+fresh machine where only the committed model survives. That is a warm start, not a resume: networks and
+observation normaliser are the model's, the targets are copies of them, and Adam and the RNGs start
+fresh; the model's provenance says so.
 """
 
 from __future__ import annotations
@@ -133,6 +138,22 @@ def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain
     return int(state["step"]), _data_history(state)
 
 
+def check_warm_start(config: FBConfig, init: FBModel, domain: str, steps: int) -> int:
+    """Why ``init`` cannot seed a run of ``config`` for ``steps`` steps (ValueError), else its step count."""
+    if init.domain != domain:
+        raise ValueError(f"init model is for domain {init.domain!r}, not {domain!r}")
+    saved, now = init.cfg.to_dict(), config.to_dict()
+    diff = {k: (saved.get(k), v) for k, v in now.items() if k != "num_steps" and saved.get(k) != v}
+    if diff:
+        raise ValueError(f"init model was trained with a different config (init, now): {diff}")
+    if "steps" not in init.provenance:
+        raise ValueError("init model records no training step count (config.json 'training.steps')")
+    done = int(init.provenance["steps"])
+    if done >= steps:
+        raise ValueError(f"init model has trained {done} steps already; ask for more than that")
+    return done
+
+
 def train(
     config: FBConfig,
     transitions: Transitions,
@@ -147,6 +168,7 @@ def train(
     eval_fn: EvalFn | None = None,
     eval_every: int | None = None,
     datasets: list[dict] | None = None,
+    init: FBModel | None = None,
 ) -> FBModel:
     """Train (or resume training) an FB agent up to ``steps`` gradient steps; return the final model.
 
@@ -155,7 +177,9 @@ def train(
     inference model in ``model/``. Rerunning with the same arguments after a crash continues from the
     last checkpoint; rerunning a finished run only rewrites ``model/``. ``datasets`` describes the data
     (see :meth:`rlzero.data.Dataset.describe`); the model's ``provenance`` (``training`` in config.json)
-    lists it per stretch of steps, so a run resumed on other data says which steps saw which.
+    lists it per stretch of steps, so a run resumed on other data says which steps saw which. ``init``
+    warm-starts a run that has no checkpoint yet from a published model (see the module docstring);
+    the step count goes on from the model's.
     """
     if transitions.state.shape[1] != config.obs_dim or transitions.action.shape[1] != config.action_dim:
         raise ValueError(
@@ -168,14 +192,23 @@ def train(
     ckpt = out / CHECKPOINT_FILE
     agent = FBAgent(config, domain=domain, seed=seed)
     sampler = UniformSampler(transitions, config.batch_size, seed=seed)
+    warm = False
     if ckpt.exists():
         start, history = _load_checkpoint(ckpt, agent, sampler, domain)
+    elif init is not None:
+        start = check_warm_start(config, init, domain, total)
+        agent.load_model(init)
+        history = list(init.provenance.get("data") or [{"from_step": 0, "datasets": "not recorded"}])
+        warm = True
     else:
         start, history = 0, []
         if config.obs_norm:
             agent.fit_normalizer(sampler.tensors["state"])
     data = datasets if datasets is not None else "not recorded"
-    if start < total and (not history or history[-1]["datasets"] != data):
+    if warm:
+        history.append({"from_step": start, "datasets": data,
+                        "warm_start": "networks and normaliser from a published model; targets copied, Adam fresh"})
+    elif start < total and (not history or history[-1]["datasets"] != data):
         history.append({"from_step": start, "datasets": data})
     _truncate_csv(out / LOG_FILE, start)
     _truncate_csv(out / EVAL_FILE, start)
