@@ -8,7 +8,8 @@ stand/walk) every method gets the same reference clip: the 32-step window with t
 reward (after the reset transient; rlzero.evaluate.experts), rendered from its physics. ``--expert task-agent``
 (the default) cuts it from the replay of an actor-critic trained online on the task's own reward, a
 policy that shares nothing with RLZero or the baselines: ``rlzero collect --domain D --explorer task:T
---out data/D-T``. ``--expert dataset`` cuts it from held-out episodes of the reward-free data instead.
+--out data/D-T`` (``--expert-root`` keeps such replays apart from the FB training data). ``--expert
+dataset`` cuts it from held-out episodes of the reward-free data instead.
 
 * RLZero: ``RLZero.load(domain).from_video(frames)``: project onto the committed index, imitate in closed form.
 * TD3 (TD3+BC) and IQL: trained on the dataset steps with stored embeddings of ``--reward-encoder``; each
@@ -25,7 +26,8 @@ baseline over the pooled episode returns.
 
 Every finished cell is cached in <results>/ground_truth_cells.json: a rerun skips it unless its
 setup (dataset, preset, encoder, clip; for RLZero also the FB model) changed, so a new FB model reruns
-only the RLZero cells. Writes ground_truth.json and .md.
+only the RLZero cells. Writes ground_truth.json and .md; domains not asked for keep the results (and the
+command and setup that made them) of the run that last benchmarked them.
 """
 
 from __future__ import annotations
@@ -87,7 +89,7 @@ def file_crc(path: Path) -> int:
 
 def expert_dataset(args, domain: str, task: str) -> Path:
     """Where ``--expert task-agent`` expects the replay of an agent trained on ``task``."""
-    return args.data_root / f"{domain}-{task}"
+    return (args.expert_root or args.data_root) / f"{domain}-{task}"
 
 
 def blocker(domain: str, data_root: Path, encoder: str) -> str | None:
@@ -249,23 +251,19 @@ def mwu_cells(test: dict | None) -> str:
     return f"{test['p']:.3g} | {test['U_rlzero'] / (test['n'][0] * test['n'][1]):.2f}"
 
 
-def markdown(results: dict, argv: list[str]) -> str:
-    s = results["setup"]
+def markdown(results: dict) -> str:
     cells = [c for d in results["domains"].values() for t in d["tasks"].values() for c in t["cells"]]
     request_wall = sum(c["request_s"] for c in cells) / 60
     request_cpu = sum(c["request_cpu_s"] for c in cells) / 60
     lines = ["# Ground-truth benchmark: RLZero vs TD3+BC, IQL and SMODICE from one expert clip", "",
-             f"`python benchmarks/ground_truth.py {' '.join(argv)}` ({s['seeds']} seeds x {s['episodes']} episodes; "
-             f"baseline preset `{s['preset']}`). Request time summed over all cells: {request_wall:.1f} min wall, "
-             f"{request_cpu:.1f} min CPU; this invocation (cached cells are not rerun): {s['wall_minutes']:.1f} min "
-             f"wall, {s['cpu_minutes']:.1f} min CPU, on this machine's 2 cores shared with other jobs.",
-             "",
-             "The expert is the best 32-step window of the task's true reward "
-             + ("in the replay of an actor-critic trained online on that reward (`rlzero collect --explorer "
-                "task:<task>`, a policy that shares nothing with the methods compared)"
-                if s["expert"] == "task-agent" else "in held-out episodes of the reward-free dataset")
-             + f", starting after the first {s['expert_skip']} steps of an episode (the reset transient: the body "
-             "falls from its spawn pose); every method gets the same clip; `mean reward` is its per-step mean "
+             "Each domain's section names the command, seeds, episodes and baseline preset that made it. Request "
+             f"time summed over all cells: {request_wall:.1f} min wall, {request_cpu:.1f} min CPU, on this "
+             "machine's 2 cores shared with other jobs.", "",
+             "The expert is the best 32-step window of the task's true reward, either in the replay of an "
+             "actor-critic trained online on that reward (`task-agent`: `rlzero collect --explorer task:<task>`, a "
+             "policy that shares nothing with the methods compared) or in held-out episodes of the reward-free "
+             "dataset (`dataset`), starting after the first `expert_skip` steps of an episode (the reset transient: "
+             "the body falls from its spawn pose); every method gets the same clip; `mean reward` is its per-step mean "
              "(x1000 = the return of holding it a whole episode). RLZero: project + imitate (closed form) with the "
              "committed FB model and index. TD3 = TD3+BC "
              "and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected states. "
@@ -281,7 +279,11 @@ def markdown(results: dict, argv: list[str]) -> str:
     for domain, reason in results["skipped"].items():
         lines.append(f"- **{domain} skipped**: {reason}")
     for domain, d in results["domains"].items():
+        s = d["setup"]
         lines += ["", f"## {domain}", "",
+                  f"`{d['command']}`: {s['seeds']} seeds x {s['episodes']} episodes, baseline preset `{s['preset']}`, "
+                  f"expert `{s['expert']}` (skip {s['expert_skip']}); {d['wall_minutes']:.1f} min wall for this "
+                  "domain (cached cells are not rerun).", "",
                   f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
                   f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
                   f"{d['index_episodes'][0]}..{d['index_episodes'][-1]}; training steps per baseline: "
@@ -320,6 +322,9 @@ def main() -> None:
     parser.add_argument("--expert-skip", type=int, default=100,
                         help="clip windows start after this many steps of an episode (the reset transient)")
     parser.add_argument("--data-root", type=Path, default=Path("data"), help="holds <domain>-rnd datasets")
+    parser.add_argument("--expert-root", type=Path, default=None,
+                        help="holds the <domain>-<task> expert replays (default: --data-root); keep them apart when "
+                             "the FB model trained on a task agent's replay of the same name (stickman's top-ups)")
     parser.add_argument("--results", type=Path, default=RESULTS, help="folder for the tables and the cell cache")
     parser.add_argument("--fresh", action="store_true", help="ignore the cell cache")
     args = parser.parse_args()
@@ -327,6 +332,7 @@ def main() -> None:
     if unknown:
         sys.exit(f"error: no ground-truth tasks for {unknown}; choose from {', '.join(GT_TASKS)}")
     torch.set_num_threads(1)
+    command = " ".join(["python benchmarks/ground_truth.py", *sys.argv[1:]])
     start, cpu = time.perf_counter(), time.process_time()
     cache = Cache(args.results / "ground_truth_cells.json", args.fresh)
     results = {"setup": {"seeds": args.seeds, "episodes": args.episodes, "preset": args.preset, "steps": args.steps,
@@ -353,12 +359,20 @@ def main() -> None:
             print(f"NOTE: {domain} skipped: {reason}")
             results["skipped"][domain] = reason
             continue
+        t = time.perf_counter()
         results["domains"][domain] = run_domain(domain, tasks, args, cache)
+        results["domains"][domain].update(command=command, setup=dict(results["setup"]),
+                                          wall_minutes=(time.perf_counter() - t) / 60)
+    previous = args.results / "ground_truth.json"
+    if previous.exists():
+        kept = json.loads(previous.read_text())["domains"]
+        for domain in sorted(set(kept) - set(args.domains)):
+            results["domains"][domain] = kept[domain]
     results["setup"]["wall_minutes"] = (time.perf_counter() - start) / 60
     results["setup"]["cpu_minutes"] = (time.process_time() - cpu) / 60
     args.results.mkdir(parents=True, exist_ok=True)
     atomic_write_text(args.results / "ground_truth.json", json.dumps(results, indent=1))
-    text = markdown(results, sys.argv[1:])
+    text = markdown(results)
     atomic_write_text(args.results / "ground_truth.md", text)
     print(text)
 
