@@ -12,7 +12,14 @@ from rlzero.envs import make
 from rlzero.evaluate.baselines import (OfflineData, embedded_transitions, iql_config, similarity_rewards,
                                        smodice_config, standardise, td3_config, text_query, train_iql, train_smodice,
                                        train_td3, video_query)
-from rlzero.evaluate.experts import ExpertClip, best_window, candidate_episodes, episodes_in, find_expert_clip
+from rlzero.evaluate.experts import (
+    ExpertClip,
+    best_window,
+    candidate_episodes,
+    episodes_in,
+    find_expert_clip,
+    find_expert_episode,
+)
 from rlzero.evaluate.rollout import rollout
 from rlzero.project import EmbeddingError, build_embeddings, open_embeddings
 from rlzero.project.stacks import stack_embeddings
@@ -206,3 +213,14 @@ def test_expert_clip_is_the_best_held_out_window(tiny):
     assert late.start >= 15
     with pytest.raises(ValueError, match="skip must lie in"):
         find_expert_clip(ds, "stand", exclude=[0], length=8, skip=25)
+
+
+def test_expert_episode_is_the_highest_return_episode(tiny):
+    ds, _ = tiny
+    env = make("walker")
+    returns = [env.reward("walk", ds.read("physics", e * 30 + 1, (e + 1) * 30)).sum() for e in range(3)]
+    episode, states, ret = find_expert_episode(ds, "walk", pool=10)
+    assert episode == int(np.argmax(returns)) and ret == pytest.approx(max(returns))
+    np.testing.assert_array_equal(states, ds.read("state", episode * 30, (episode + 1) * 30))
+    with pytest.raises(ValueError, match="unknown task 'fly'"):
+        find_expert_episode(ds, "fly")

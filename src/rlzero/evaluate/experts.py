@@ -106,3 +106,17 @@ def find_expert_clip(ds: Dataset, task: str, exclude: set[int] | list[int], *, l
     start += skip
     return ExpertClip.from_summary(ds, {"domain": ds.domain, "task": task, "episode": episodes[row], "start": start,
                                         "length": length, "mean_reward": mean, "candidate_episodes": len(episodes)})
+
+
+def find_expert_episode(ds: Dataset, task: str, *, pool: int = 100) -> tuple[int, np.ndarray, float]:
+    """(episode, its states, its return) of the highest-return episode of ``task`` among ``pool`` episodes of
+    ``ds``, relabelled from physics. The return sums the rewards of the episode's stored transitions (one
+    fewer than its steps: the last state has no successor in the episode)."""
+    env = make(ds.domain)
+    if task not in env.spec.tasks:
+        raise ValueError(f"unknown task {task!r} for {ds.domain}; known: {', '.join(env.spec.tasks)}")
+    L = ds.manifest.episode_length
+    episodes = candidate_episodes(ds, set(), pool)
+    returns = [float(env.reward(task, ds.read("physics", e * L + 1, (e + 1) * L)).sum()) for e in episodes]
+    best = episodes[int(np.argmax(returns))]
+    return best, ds.read("state", best * L, (best + 1) * L), max(returns)
