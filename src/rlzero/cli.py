@@ -163,10 +163,10 @@ def train(
     quiet: bool = typer.Option(False),
 ) -> None:
     """Train a Forward-Backward model on one or more datasets (checkpoints, resumes after a kill)."""
+    import shutil
+
     import numpy as np
     import torch
-
-    import shutil
 
     from .bfm import CheckpointError, FBConfig, FBModel
     from .bfm import preset as make_preset
