@@ -149,7 +149,12 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
     dm_states = states[np.random.default_rng(0).choice(len(states), min(len(states), DM_STATES), replace=False)]
     print(f"{domain}: RLZero index holds episodes {index_episodes[:3]}..{index_episodes[-1]} of {source.root}; "
           f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
-    out = {"index_episodes": index_episodes, "train_episodes": train_episodes, "train_steps": len(data),
+    fb_training = json.loads((bfm_dir(domain) / "config.json").read_text()).get("training", {})
+    fb_data = sorted({f"{d['name']} ({d['explorer']})" for stretch in fb_training.get("data", [])
+                      if isinstance(stretch["datasets"], list) for d in stretch["datasets"]})
+    out = {"index_episodes": index_episodes, "fb_steps": fb_training.get("steps"), "fb_data": fb_data or "not recorded",
+           "train_episodes": train_episodes,
+           "train_steps": len(data),
            "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
            "tasks": {}}
     for task in tasks:
@@ -196,7 +201,7 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
                 print(f"{key}: return {np.mean(cell['returns']):.1f}, DM return {np.mean(cell['dm_returns']):.1f}, "
                       f"request {cell['request_s']:.1f} s ({cell['request_cpu_s']:.1f} s CPU)", flush=True)
                 rows.append({"method": method, "seed": seed, **{k: v for k, v in cell.items() if k != "fingerprint"}})
-        out["tasks"][task] = {"clip": {**clip.summary(), "dataset": expert_data.root.name,
+        out["tasks"][task] = {"clip": {**clip.summary(), "dataset": os.path.relpath(expert_data.root),
                                        "explorer": expert_data.manifest.explorer},
                               "projection_similarity": float(projection.similarities.mean()),
                               "summary": summarise(rows), "cells": rows}
@@ -275,7 +280,9 @@ def markdown(results: dict) -> str:
              "Read with care: RLZero's FB model was trained reward-free on the whole dataset, the baselines see only "
              "the steps with stored embeddings (below) for a preset's gradient steps; the DM return scores closeness "
              "to the projected states, the very states RLZero imitates; and a clip's own mean reward (x1000, below) "
-             "is about what imitating it can earn.", ""]
+             "is about what imitating it can earn. Where an FB model also trained on the replay of an agent trained on "
+             "a task's reward (the paper's top-up for stickman, listed per domain below), that task's expert clip "
+             "comes from another agent's replay, kept apart with `--expert-root`.", ""]
     for domain, reason in results["skipped"].items():
         lines.append(f"- **{domain} skipped**: {reason}")
     for domain, d in results["domains"].items():
@@ -286,7 +293,9 @@ def markdown(results: dict) -> str:
                   "domain (cached cells are not rerun).", "",
                   f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
                   f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
-                  f"{d['index_episodes'][0]}..{d['index_episodes'][-1]}; training steps per baseline: "
+                  f"{d['index_episodes'][0]}..{d['index_episodes'][-1]} and its FB model has trained "
+                  f"{d['fb_steps']} gradient steps on {', '.join(d['fb_data']) if isinstance(d['fb_data'], list) else d['fb_data']}"
+                  "; training steps per baseline: "
                   + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
                   "| task | clip (dataset, episode, start) | clip mean reward | mean cosine of projection |",
                   "|---|---|---|---|"]
@@ -366,8 +375,9 @@ def main() -> None:
     previous = args.results / "ground_truth.json"
     if previous.exists():
         kept = json.loads(previous.read_text())["domains"]
-        for domain in sorted(set(kept) - set(args.domains)):
+        for domain in set(kept) - set(args.domains):
             results["domains"][domain] = kept[domain]
+        results["domains"] = {d: results["domains"][d] for d in GT_TASKS if d in results["domains"]}
     results["setup"]["wall_minutes"] = (time.perf_counter() - start) / 60
     results["setup"]["cpu_minutes"] = (time.process_time() - cpu) / 60
     args.results.mkdir(parents=True, exist_ok=True)
