@@ -86,6 +86,18 @@ def test_imitate_command_writes_every_output(artefacts, tmp_path):
     assert set(summary["timings_s"]) == {"load_video", "project", "imitate", "frames", "rollout", "render"}
     assert "imagined.mp4" not in summary["outputs"]  # written for prompts only
     assert 0 <= summary["return"] <= 1000
+    assert summary["distinct_states"] == len(set(summary["dataset_indices"]))
+
+
+def test_a_collapsed_projection_is_flagged():
+    from rlzero.pipeline import projection_warnings
+
+    (warning,) = projection_warnings(np.full(32, 7))
+    assert "all 32 frames to 1 dataset state" in warning
+    assert projection_warnings(np.array([3] * 16 + [9] * 16))
+    assert not projection_warnings(np.array([3] * 15 + [9] * 15 + [11, 12]))  # 4 states for 32 frames
+    assert not projection_warnings(np.full(8, 7))  # too short a clip to tell
+    assert not projection_warnings(np.arange(32))
 
 
 def test_clear_errors(artefacts, tmp_path):

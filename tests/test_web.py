@@ -82,6 +82,8 @@ def test_video_upload_shows_three_videos_timings_and_return(server, page):
     summary_url = page.get_attribute("#summary-link", "href")
     summary = json.loads(urllib.request.urlopen(url + summary_url).read())
     assert summary["frames"] == 32 and summary["task"] == "stand"
+    assert page.inner_text("#distinct") == f"{summary['distinct_states']} of 32 frames"
+    assert page.locator("#warnings").is_hidden() == (not summary["warnings"])
     folder = outputs / summary_url.split("/")[2]
     assert {p.name for p in folder.iterdir()} >= {"behaviour.mp4", "query.mp4", "projected.mp4", "projection.png",
                                                   "z.safetensors", "summary.json"}

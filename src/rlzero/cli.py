@@ -396,6 +396,8 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
         _fail(str(exc))
     with console.status(f"rolling out pi_z{f' on {task}' if task else ''} and writing {out}"):
         summary = write_outputs(result, out, task=task, seed=seed)
+    for warning in summary["warnings"]:
+        console.print(f"[yellow]warning:[/yellow] {warning}")
     typer.echo(json.dumps(summary, indent=None if as_json else 2))
 
 

@@ -152,6 +152,21 @@ class RLZero:
         return result
 
 
+def projection_warnings(indices: np.ndarray) -> list[str]:
+    """What a user should know about a projection before trusting its policy.
+
+    A clip whose frames all retrieve one or two dataset states (at most one per 16 frames) gives the z of
+    a pose, not of a motion: either the clip is still, or the index holds nothing close to it and its
+    nearest frames are one and the same (stickman standing, projected onto an RND index with no upright
+    frame, retrieves one crouch for all 32 frames).
+    """
+    distinct = len(np.unique(indices))
+    if len(indices) >= 16 and distinct <= len(indices) // 16:
+        return [f"the projection mapped all {len(indices)} frames to {distinct} dataset state(s), so z imitates a "
+                "pose, not a motion; unless the video is still, the index holds nothing like it (see projection.png)"]
+    return []
+
+
 def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> dict:
     """Side-by-side picture, query / imagined / projected / rollout videos, z and summary.json of one
     request; summary["outputs"] lists the files written."""
@@ -181,6 +196,8 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "timings_s": {k.removesuffix("_s"): round(v, 4) for k, v in result.timings.items()},
         "similarity": {"mean": float(sims.mean()), "min": float(sims.min()), "per_frame": sims.round(4).tolist()},
         "dataset_indices": result.projection.indices.tolist(),
+        "distinct_states": int(len(np.unique(result.projection.indices))),
+        "warnings": projection_warnings(result.projection.indices),
         "task": task,
         "return": float(episode.returns[0]) if task else None,
         "outputs": {name: str(out / name) for name in written},

@@ -98,6 +98,7 @@ class Service:
         return {
             "id": rid, "kind": kind, "domain": domain, "task": task, "return": summary["return"],
             "frames": summary["frames"], "similarity": {k: summary["similarity"][k] for k in ("mean", "min")},
+            "distinct_states": summary["distinct_states"], "warnings": summary["warnings"],
             "timings_s": timings, "load_artefacts_s": round(load_s, 4),
             "policy_latency_s": round(sum(timings.get(s, 0.0) for s in policy_stages), 4),
             "files": {role: f"/outputs/{rid}/{name}" for role, name in FILES.items()

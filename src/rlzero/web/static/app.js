@@ -51,6 +51,9 @@ function showResult(r) {
   $("latency").textContent = `${(1000 * r.policy_latency_s).toFixed(0)} ms (video to policy)` +
     (r.load_artefacts_s ? `, after ${(r.load_artefacts_s).toFixed(1)} s loading ${r.domain}` : "");
   $("similarity").textContent = r.similarity.mean.toFixed(3);
+  $("distinct").textContent = `${r.distinct_states} of ${r.frames} frames`;
+  $("warnings").textContent = r.warnings.join("\n");
+  $("warnings").hidden = r.warnings.length === 0;
   $("results").hidden = false;
 }
 
