@@ -97,7 +97,7 @@ def main() -> None:
         "",
         f"torch {result['torch']} ({result['cpu_capability']}), {args.threads} threads, "
         f"load average before/after {load_before[0]:.2f}/{result['loadavg_after'][0]:.2f} "
-        f"on {result['cpu_count']} cores (shared machine: other jobs were running).",
+        f"on {result['cpu_count']} cores (a load above 0 before the run means other jobs shared them).",
         "",
         "| preset | overrides | bf16 | batch | z | F/actor width | steps/s (median of 3) |",
         "|---|---|---|---|---|---|---|",

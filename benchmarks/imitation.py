@@ -90,7 +90,8 @@ def main() -> None:
     previous = RESULTS / "imitation.json"
     if previous.exists():
         kept = json.loads(previous.read_text())["domains"]
-        results.update({d: kept[d] for d in sorted(set(kept) - set(args.domains))})
+        results.update({d: kept[d] for d in set(kept) - set(args.domains)})
+        results = {d: results[d] for d in DOMAINS if d in results}
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(previous, json.dumps({"domains": results}, indent=2))
     lines = ["# Imitation from expert states (fraction of the demonstration's return)", "",

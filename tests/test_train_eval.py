@@ -1,6 +1,7 @@
 """The train/eval commands end to end on a tiny dataset and a tiny FB net."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -150,3 +151,17 @@ def test_train_warm_starts_from_a_published_model(run_dir, tmp_path):
              "--init", str(published))
     assert r.returncode == 2 and "checkpoint is for domain 'walker', not 'cheetah'" in r.stderr, r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_publish_model_keeps_only_the_log_rows_its_checkpoint_holds(run_dir, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(run_dir / "run", run)
+    header, *rows = (run / "log.csv").read_text().splitlines()
+    with (run / "log.csv").open("a") as f:  # a killed run logged steps past its last checkpoint
+        f.write(rows[-1].replace("40,", "41,", 1) + "\n")
+    r = subprocess.run([sys.executable, "-m", "rlzero.cli", "publish-model", "--run", str(run), "--domain", "walker"],
+                       capture_output=True, text=True, env={**os.environ, "RLZERO_ARTIFACTS": str(tmp_path / "art")})
+    assert r.returncode == 0, r.stderr
+    published = tmp_path / "art" / "walker" / "bfm"
+    assert (published / "train_log.csv").read_text().splitlines() == [header, *rows]
+    assert json.loads((published / "config.json").read_text())["training"]["steps"] == 40

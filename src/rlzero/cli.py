@@ -254,7 +254,7 @@ def _publish_run(run: Path, domain: str) -> None:
     import shutil
 
     from .artifacts import bfm_dir
-    from .bfm.trainer import export_checkpoint
+    from .bfm.trainer import export_checkpoint, truncate_csv
     from .evaluate.zero_shot import INFERENCE_FILE
 
     target = bfm_dir(domain)
@@ -262,9 +262,10 @@ def _publish_run(run: Path, domain: str) -> None:
     if model.domain != domain:
         _fail(f"{run} trained a {model.domain} model, not {domain}")
     shutil.copy(run / INFERENCE_FILE, target / INFERENCE_FILE)
-    for name in ("log.csv", "eval.csv"):
+    for name in ("log.csv", "eval.csv"):  # rows past the checkpoint describe steps the model does not hold
         if (run / name).exists():
             shutil.copy(run / name, target / f"train_{name}")
+            truncate_csv(target / f"train_{name}", step)
     typer.echo(f"published {target} (gradient step {step})")
 
 

@@ -81,7 +81,7 @@ class UniformSampler:
         return {k: v.index_select(0, idx) for k, v in self.tensors.items()}
 
 
-def _truncate_csv(path: Path, max_step: int) -> None:
+def truncate_csv(path: Path, max_step: int) -> None:
     """Drop rows logged after ``max_step`` (work a killed run did past its last checkpoint)."""
     if not path.exists():
         return
@@ -210,8 +210,8 @@ def train(
                         "warm_start": "networks and normaliser from a published model; targets copied, Adam fresh"})
     elif start < total and (not history or history[-1]["datasets"] != data):
         history.append({"from_step": start, "datasets": data})
-    _truncate_csv(out / LOG_FILE, start)
-    _truncate_csv(out / EVAL_FILE, start)
+    truncate_csv(out / LOG_FILE, start)
+    truncate_csv(out / EVAL_FILE, start)
 
     sums: dict[str, float] = {}
     count = 0

@@ -27,7 +27,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from ..bfm.trainer import _append_csv, _truncate_csv
+from ..bfm.trainer import _append_csv, truncate_csv
 from ..data.store import Dataset, DatasetError
 from ..files import atomic_path, atomic_write_text
 from .aligner import aligner_loss
@@ -197,8 +197,8 @@ def train(
     start = _load_checkpoint(ckpt, learner) if ckpt.exists() else 0
     if not start and cfg.embed_norm:
         learner.model.fit_embedding_stats(train_clips.embeddings)
-    _truncate_csv(out / LOG_FILE, start)
-    _truncate_csv(out / EVAL_FILE, start)
+    truncate_csv(out / LOG_FILE, start)
+    truncate_csv(out / EVAL_FILE, start)
 
     sums: dict[str, float] = {}
     count, step = 0, start
