@@ -287,6 +287,7 @@ def markdown(results: dict) -> str:
         lines.append(f"- **{domain} skipped**: {reason}")
     for domain, d in results["domains"].items():
         s = d["setup"]
+        fb_data = ", ".join(d["fb_data"]) if isinstance(d["fb_data"], list) else d["fb_data"]
         lines += ["", f"## {domain}", "",
                   f"`{d['command']}`: {s['seeds']} seeds x {s['episodes']} episodes, baseline preset `{s['preset']}`, "
                   f"expert `{s['expert']}` (skip {s['expert_skip']}); {d['wall_minutes']:.1f} min wall for this "
@@ -294,8 +295,7 @@ def markdown(results: dict) -> str:
                   f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
                   f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
                   f"{d['index_episodes'][0]}..{d['index_episodes'][-1]} and its FB model has trained "
-                  f"{d['fb_steps']} gradient steps on {', '.join(d['fb_data']) if isinstance(d['fb_data'], list) else d['fb_data']}"
-                  "; training steps per baseline: "
+                  f"{d['fb_steps']} gradient steps on {fb_data}; training steps per baseline: "
                   + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
                   "| task | clip (dataset, episode, start) | clip mean reward | mean cosine of projection |",
                   "|---|---|---|---|"]
