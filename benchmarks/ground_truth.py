@@ -149,12 +149,11 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
     dm_states = states[np.random.default_rng(0).choice(len(states), min(len(states), DM_STATES), replace=False)]
     print(f"{domain}: RLZero index holds episodes {index_episodes[:3]}..{index_episodes[-1]} of {source.root}; "
           f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
-    fb_training = json.loads((bfm_dir(domain) / "config.json").read_text()).get("training", {})
+    fb_training = rz.model.provenance
     fb_data = sorted({f"{d['name']} ({d['explorer']})" for stretch in fb_training.get("data", [])
                       if isinstance(stretch["datasets"], list) for d in stretch["datasets"]})
-    out = {"index_episodes": index_episodes, "fb_steps": fb_training.get("steps"), "fb_data": fb_data or "not recorded",
-           "train_episodes": train_episodes,
-           "train_steps": len(data),
+    out = {"index_episodes": index_episodes, "fb_steps": fb_training.get("steps"),
+           "fb_data": fb_data or ["not recorded"], "train_episodes": train_episodes, "train_steps": len(data),
            "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
            "tasks": {}}
     for task in tasks:
@@ -287,7 +286,6 @@ def markdown(results: dict) -> str:
         lines.append(f"- **{domain} skipped**: {reason}")
     for domain, d in results["domains"].items():
         s = d["setup"]
-        fb_data = ", ".join(d["fb_data"]) if isinstance(d["fb_data"], list) else d["fb_data"]
         lines += ["", f"## {domain}", "",
                   f"`{d['command']}`: {s['seeds']} seeds x {s['episodes']} episodes, baseline preset `{s['preset']}`, "
                   f"expert `{s['expert']}` (skip {s['expert_skip']}); {d['wall_minutes']:.1f} min wall for this "
@@ -295,7 +293,7 @@ def markdown(results: dict) -> str:
                   f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
                   f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
                   f"{d['index_episodes'][0]}..{d['index_episodes'][-1]} and its FB model has trained "
-                  f"{d['fb_steps']} gradient steps on {fb_data}; training steps per baseline: "
+                  f"{d['fb_steps']} gradient steps on {', '.join(d['fb_data'])}; training steps per baseline: "
                   + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
                   "| task | clip (dataset, episode, start) | clip mean reward | mean cosine of projection |",
                   "|---|---|---|---|"]

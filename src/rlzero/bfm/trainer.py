@@ -125,11 +125,15 @@ def _data_history(state: dict) -> list[dict]:
     return [{"from_step": 0, "datasets": "not recorded"}] if int(state["step"]) > 0 else []
 
 
+def _config_diff(saved: dict, now: FBConfig, ignore: tuple[str, ...] = ()) -> dict:
+    """Fields whose saved value differs from ``now``'s, as ``{field: (saved, now)}``."""
+    return {k: (saved.get(k), v) for k, v in now.to_dict().items() if k not in ignore and saved.get(k) != v}
+
+
 def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain: str) -> tuple[int, list[dict]]:
     state = torch.load(path, weights_only=True)
-    saved_cfg = json.loads(state["config"])
-    if saved_cfg != agent.cfg.to_dict():
-        diff = {k: (saved_cfg.get(k), v) for k, v in agent.cfg.to_dict().items() if saved_cfg.get(k) != v}
+    diff = _config_diff(json.loads(state["config"]), agent.cfg)
+    if diff:
         raise ValueError(f"{path}: checkpoint was trained with a different config (saved, now): {diff}")
     if state["domain"] != domain:
         raise ValueError(f"{path}: checkpoint is for domain {state['domain']!r}, not {domain!r}")
@@ -142,8 +146,7 @@ def check_warm_start(config: FBConfig, init: FBModel, domain: str, steps: int) -
     """Why ``init`` cannot seed a run of ``config`` for ``steps`` steps (ValueError), else its step count."""
     if init.domain != domain:
         raise ValueError(f"init model is for domain {init.domain!r}, not {domain!r}")
-    saved, now = init.cfg.to_dict(), config.to_dict()
-    diff = {k: (saved.get(k), v) for k, v in now.items() if k != "num_steps" and saved.get(k) != v}
+    diff = _config_diff(init.cfg.to_dict(), config, ignore=("num_steps",))
     if diff:
         raise ValueError(f"init model was trained with a different config (init, now): {diff}")
     if "steps" not in init.provenance:
