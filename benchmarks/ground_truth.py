@@ -69,6 +69,8 @@ from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 from rlzero.project import EmbeddingError, open_embeddings, project_video  # noqa: E402
 
+from _results import with_kept_domains  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results"
 GT_TASKS = {"walker": ("stand", "walk", "run"), "cheetah": ("run",), "quadruped": ("stand", "walk"),
             "stickman": ("stand", "walk")}
@@ -370,12 +372,8 @@ def main() -> None:
         results["domains"][domain] = run_domain(domain, tasks, args, cache)
         results["domains"][domain].update(command=command, setup=dict(results["setup"]),
                                           wall_minutes=(time.perf_counter() - t) / 60)
-    previous = args.results / "ground_truth.json"
-    if previous.exists():
-        kept = json.loads(previous.read_text())["domains"]
-        for domain in set(kept) - set(args.domains):
-            results["domains"][domain] = kept[domain]
-        results["domains"] = {d: results["domains"][d] for d in GT_TASKS if d in results["domains"]}
+    results["domains"] = with_kept_domains(args.results / "ground_truth.json", "domains", results["domains"],
+                                           args.domains, GT_TASKS)
     results["setup"]["wall_minutes"] = (time.perf_counter() - start) / 60
     results["setup"]["cpu_minutes"] = (time.process_time() - cpu) / 60
     args.results.mkdir(parents=True, exist_ok=True)

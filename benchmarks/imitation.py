@@ -36,6 +36,8 @@ from rlzero.evaluate.rollout import rollout  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
 from rlzero.files import atomic_write_text  # noqa: E402
 
+from _results import with_kept_domains  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results"
 DEMOS = ("zero-shot", "task-agent")
 
@@ -88,10 +90,7 @@ def main() -> None:
         results[domain] = {"command": command, "demo": args.demo, "episodes": args.episodes,
                            "model_steps": model.provenance.get("steps"), "tasks": tasks}
     previous = RESULTS / "imitation.json"
-    if previous.exists():
-        kept = json.loads(previous.read_text())["domains"]
-        results.update({d: kept[d] for d in set(kept) - set(args.domains)})
-        results = {d: results[d] for d in DOMAINS if d in results}
+    results = with_kept_domains(previous, "domains", results, args.domains, DOMAINS)
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(previous, json.dumps({"domains": results}, indent=2))
     lines = ["# Imitation from expert states (fraction of the demonstration's return)", "",

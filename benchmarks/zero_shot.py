@@ -25,6 +25,8 @@ from rlzero.envs import DOMAINS, get_domain  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
 from rlzero.files import atomic_write_text  # noqa: E402
 
+from _results import with_kept_domains  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results"
 FLOORS = {
     ("walker", "stand"): 600, ("walker", "walk"): 300, ("walker", "run"): 150, ("cheetah", "run"): 200,
@@ -51,13 +53,11 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=10)
     args = parser.parse_args()
     path = RESULTS / "zero_shot.json"
-    # domains not evaluated now keep their earlier rows (each row says which model and command made it)
-    results = json.loads(path.read_text())["results"] if path.exists() else {}
+    results: dict[str, dict] = {}
     for domain in args.domains:
         folder = bfm_dir(domain)
         if not (folder / "config.json").exists():
             print(f"{domain}: no model at {folder}, skipped")
-            results.pop(domain, None)
             continue
         model = FBModel.load(folder, expected_domain=domain)
         data = InferenceData.load(folder / INFERENCE_FILE)
@@ -71,6 +71,7 @@ def main() -> None:
                                               "centred_std": c.std, "floor": FLOORS.get((domain, task)),
                                               "seconds": time.perf_counter() - start}
             print(domain, task, f"{r.mean:.1f} +- {r.std:.1f}, centred {c.mean:.1f} +- {c.std:.1f}")
+    results = with_kept_domains(path, "results", results, args.domains, DOMAINS)
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps({"results": results}, indent=2))
     lines = ["# Zero-shot returns of the committed FB models (reward inference, ground-truth return)", "",
@@ -81,8 +82,7 @@ def main() -> None:
              "| domain | task | return | centred | floor | met (return / centred) | gradient steps | train min | "
              "command |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for domain in [d for d in DOMAINS if d in results]:
-        d = results[domain]
+    for domain, d in results.items():
         for task, r in d["tasks"].items():
             floor = r["floor"]
             met = "" if floor is None else " / ".join("yes" if m >= floor else "**no**"

@@ -72,8 +72,8 @@ class FBConfig(Config):
 PRESETS: dict[str, dict[str, Any]] = {
     # Table "Hyperparameters for zero-shot RL with FB" of the paper (runs at ~2 steps/s on 2 CPU cores).
     "paper": {},
-    # Sized for 2 CPU cores. Compute-bound: a step is ~1.7 GFLOP at batch 256 and one core does ~42 GFLOP/s,
-    # so ~14 steps/s on one idle core and ~27 on two (benchmarks/bench_fb_throughput.py); batch 512 halves it.
+    # Sized for 2 CPU cores: ~68 steps/s on two AVX512 cores, ~45 on one beside another job
+    # (benchmarks/results/fb_throughput.md); the paper preset runs ~0.6 steps/s in fp32 there.
     "cpu": dict(
         z_dim=50,
         f_hidden=256,
