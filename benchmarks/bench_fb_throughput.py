@@ -21,6 +21,7 @@ import torch
 
 from rlzero.bfm.agent import FBAgent
 from rlzero.bfm.config import preset
+from rlzero.files import atomic_write_text
 
 OBS_DIM, ACTION_DIM = 24, 6
 RESULTS = Path(__file__).parent / "results"
@@ -91,7 +92,7 @@ def main() -> None:
         "results": rows,
     }
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "fb_throughput.json").write_text(json.dumps(result, indent=2))
+    atomic_write_text(RESULTS / "fb_throughput.json", json.dumps(result, indent=2))
     lines = [
         "# FB gradient steps per second (walker size: obs 24, action 6)",
         "",
@@ -107,7 +108,7 @@ def main() -> None:
             f"| {r['preset']} | {r['overrides'] or '-'} | {r['bf16']} | {r['batch_size']} | {r['z_dim']} | "
             f"{r['f_hidden']}/{r['actor_hidden']} | {r['steps_per_s_median']:.2f} |"
         )
-    (RESULTS / "fb_throughput.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / "fb_throughput.md", "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 
 from rlzero.data import Dataset  # noqa: E402
 from rlzero.envs import make  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 GRID = 40
@@ -104,7 +105,7 @@ def main() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     fig.savefig(RESULTS / f"coverage_{domain}.png", dpi=100)
 
-    (RESULTS / f"coverage_{domain}.json").write_text(json.dumps(result, indent=2))
+    atomic_write_text(RESULTS / f"coverage_{domain}.json", json.dumps(result, indent=2))
     tasks = env.spec.tasks
     lines = [
         f"# Coverage, {domain}, first {steps} steps per explorer",
@@ -117,7 +118,7 @@ def main() -> None:
     for name, r in result["explorers"].items():
         lines.append(f"| {name} | {r['rare_pose_share']:.2%} | {r['pca_cells_occupied']} | "
                      + " | ".join(f"{r['mean_reward'][t]:.3f}" for t in tasks) + " |")
-    (RESULTS / f"coverage_{domain}.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"coverage_{domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

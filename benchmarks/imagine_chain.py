@@ -36,6 +36,7 @@ from rlzero.artifacts import bfm_dir  # noqa: E402
 from rlzero.data.render import render_physics  # noqa: E402
 from rlzero.evaluate.rollout import rollout  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.imagine.inference import Imaginer, frame_strip, load_mapper  # noqa: E402
 from rlzero.imagine.model import ImagineError  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
@@ -102,14 +103,16 @@ def main() -> None:
                 mean = float(np.mean([r[k] for r in rows]))
                 summary[k] = {"mean_return": mean, "fraction_of_projected_expert": mean / ref if ref > 0 else float("nan")}
         results[task] = summary
+    fb_steps = rz.model.provenance.get("steps")
     out = {"domain": args.domain, "episodes": args.episodes, "clips": args.clips, "expert_seed": args.seed,
-           "seconds": round(time.perf_counter() - t0, 1), "results": results}
+           "fb_steps": fb_steps, "seconds": round(time.perf_counter() - t0, 1), "results": results}
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / f"imagine_chain_{args.domain}.json").write_text(json.dumps(out, indent=2))
+    atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.json", json.dumps(out, indent=2))
     lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
              f"`python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} --clips "
              f"{args.clips} --episodes {args.episodes}`: mean return over {args.clips} windows x {args.episodes} "
-             "rollouts; fraction = method / projected expert clip.", "",
+             f"rollouts with the committed FB model ({fb_steps} gradient steps) and its latent mapper; fraction = "
+             "method / projected expert clip.", "",
              "| task | expert | projected expert | imagined | fraction | mapper | fraction | random z | fraction |",
              "|---|---|---|---|---|---|---|---|---|"]
     for task, r in results.items():
@@ -121,7 +124,7 @@ def main() -> None:
     png = frame_strip(pictures[0], RESULTS / f"imagine_chain_{args.domain}.png", every=4, rows=pictures)
     lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), first window, every 4th frame: the expert "
               "clip, its projection, the imagined clip, its projection."]
-    (RESULTS / f"imagine_chain_{args.domain}.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

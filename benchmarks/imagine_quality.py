@@ -34,6 +34,7 @@ import torch  # noqa: E402
 
 from rlzero.artifacts import imagine_dir  # noqa: E402
 from rlzero.data import Dataset  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.imagine.clips import build_clip_set  # noqa: E402
 from rlzero.imagine.inference import frame_strip, load_model  # noqa: E402
 from rlzero.imagine.video_encoders import clip_encoder_from_spec  # noqa: E402
@@ -131,7 +132,7 @@ def main() -> None:
     show = list(np.linspace(0, len(idx) - 1, 2).round().astype(int)) + list(moving[-2:])
     rows = [clip[j] for j in show for clip in (real, recon, gen)]
     png = frame_strip(real[0], RESULTS / f"imagine_quality_{args.domain}.png", every=4, rows=rows)
-    (RESULTS / f"imagine_quality_{args.domain}.json").write_text(json.dumps(res, indent=2))
+    atomic_write_text(RESULTS / f"imagine_quality_{args.domain}.json", json.dumps(res, indent=2))
     per_t = res["imagination_mse_by_frame"]
     lines = [
         f"# Video model quality on held-out {args.domain} clips", "",
@@ -158,7 +159,7 @@ def main() -> None:
         "spaced and the two most moving clips (every 4th frame).", "",
         f"Training curve: [imagine_training_{args.domain}.png](imagine_training_{args.domain}.png).",
     ]
-    (RESULTS / f"imagine_quality_{args.domain}.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"imagine_quality_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

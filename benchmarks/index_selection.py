@@ -36,6 +36,7 @@ from rlzero.data import Dataset  # noqa: E402
 from rlzero.data.render import render_physics  # noqa: E402
 from rlzero.evaluate.rollout import rollout  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  # noqa: E402
+from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 from rlzero.project.publish import (  # noqa: E402
     SELECTIONS,
@@ -98,7 +99,7 @@ def main() -> None:
            "seconds": round(time.perf_counter() - t0, 1), "results": results}
     RESULTS.mkdir(parents=True, exist_ok=True)
     name = f"index_selection_{domain}_{args.episodes}"
-    (RESULTS / f"{name}.json").write_text(json.dumps(out, indent=2))
+    atomic_write_text(RESULTS / f"{name}.json", json.dumps(out, indent=2))
     lines = [f"# Index selection ({domain}): {args.episodes} of {len(ds.rendered_episodes)} rendered episodes", "",
              f"`python benchmarks/index_selection.py --dataset {args.dataset} --episodes {args.episodes} --tasks "
              f"{' '.join(args.tasks)} --clips {args.clips} --rollouts {args.rollouts} --selections "
@@ -116,7 +117,7 @@ def main() -> None:
             cells += [f"{r['mean_return']:.1f} ({r['expert_return']:.0f})", f"{r['mean_cosine']:.3f}"]
         lines.append(f"| {select} | " + " | ".join(cells) + " |")
     lines += [""] + [f"- {select}: {row['episodes']}" for select, row in results.items()]
-    (RESULTS / f"{name}.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"{name}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

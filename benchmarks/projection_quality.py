@@ -36,6 +36,7 @@ from rlzero.data.render import render_dataset
 from rlzero.data.store import Dataset
 from rlzero.encoders import make_encoder
 from rlzero.envs import make
+from rlzero.files import atomic_write_text
 from rlzero.project.embeddings import build_embeddings
 from rlzero.project.index import chunked_search
 from rlzero.project.stacks import stack_embeddings
@@ -189,9 +190,9 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     results = [evaluate(path, args) for path in args.dataset]
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "projection_quality.json").write_text(json.dumps({"args": {k: str(v) for k, v in vars(args).items()},
-                                                                  "results": results}, indent=1))
-    (args.out / "projection_quality.md").write_text(markdown(results))
+    run_args = {k: str(v) for k, v in vars(args).items()}
+    atomic_write_text(args.out / "projection_quality.json", json.dumps({"args": run_args, "results": results}, indent=1))
+    atomic_write_text(args.out / "projection_quality.md", markdown(results))
     print(markdown(results))
 
 

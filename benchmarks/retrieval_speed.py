@@ -29,6 +29,7 @@ import faiss
 import numpy as np
 import torch
 
+from rlzero.files import atomic_write_text
 from rlzero.project.index import (
     chunked_search,
     fill_faiss_index,
@@ -191,8 +192,9 @@ def main() -> None:
     if args.gaussian_size:
         results.append(run_size(args.gaussian_size, False, args.kinds))
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "retrieval_speed.json").write_text(json.dumps({"threads": args.threads, "results": results}, indent=1))
-    (args.out / "retrieval_speed.md").write_text(markdown(results, args.threads))
+    atomic_write_text(args.out / "retrieval_speed.json",
+                      json.dumps({"threads": args.threads, "results": results}, indent=1))
+    atomic_write_text(args.out / "retrieval_speed.md", markdown(results, args.threads))
     print(markdown(results, args.threads))
 
 

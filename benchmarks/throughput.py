@@ -21,6 +21,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from rlzero.files import atomic_write_text  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results"
 
 
@@ -104,15 +106,15 @@ def main() -> None:
         print(domain, json.dumps(row))
     load = {"before": load_before, "after": os.getloadavg()[0], "cores": os.cpu_count()}
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "throughput.json").write_text(json.dumps({"config": vars(args), "load_average_1min": load,
-                                                         "domains": rows}, indent=2))
+    atomic_write_text(RESULTS / "throughput.json", json.dumps({"config": vars(args), "load_average_1min": load,
+                                                               "domains": rows}, indent=2))
     cols = list(next(iter(rows.values())))
     lines = ["# Collection and rendering throughput (median of 3; 2p = two processes together)", "",
              f"`python benchmarks/throughput.py --steps {args.steps} --frames {args.frames}`; 1-minute load average "
              f"{load['before']:.2f} before, {load['after']:.2f} after, on {load['cores']} cores.", "",
              "| domain | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     lines += [f"| {d} | " + " | ".join(f"{r[c]:.0f}" for c in cols) + " |" for d, r in rows.items()]
-    (RESULTS / "throughput.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / "throughput.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

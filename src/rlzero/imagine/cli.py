@@ -109,6 +109,7 @@ def imagine(
     from ..encoders import EncoderError
     from ..envs import DOMAINS
     from ..evaluate.video import write_video
+    from ..files import atomic_write_text
     from ..project.video import VideoError
     from .inference import Imaginer, frame_strip
     from .model import ImagineError
@@ -129,7 +130,7 @@ def imagine(
     summary = {"domain": domain, "prompt": prompt, "video": str(video) if video else None, "frames": len(frames),
                "encoder": imaginer.model.encoder_spec.get("encoder"),
                "outputs": [str(out / "imagined.mp4"), str(out / "strip.png")]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
     typer.echo(f"imagined {len(frames)} frames: {out / 'imagined.mp4'}, {out / 'strip.png'}")
 
 
@@ -152,6 +153,7 @@ def train_mapper(
     from ..artifacts import bfm_dir, imagine_dir, missing_bfm_message
     from ..bfm import CheckpointError, FBModel
     from ..encoders import EncoderError
+    from ..files import atomic_write_text
     from .inference import MAPPER_DIR
     from .mapper import MapperConfig, bfm_fingerprint, generate_data, rollout_groups
     from .mapper import train_mapper as fit
@@ -173,7 +175,7 @@ def train_mapper(
     except (CheckpointError, EncoderError, ValueError) as exc:
         _fail(str(exc))
     mapper.save(run / "model")
-    (run / "stats.json").write_text(json.dumps(stats, indent=2))
+    atomic_write_text(run / "stats.json", json.dumps(stats, indent=2))
     typer.echo(json.dumps(stats))
     if publish:
         target = mapper.save(imagine_dir(domain) / MAPPER_DIR)

@@ -77,6 +77,7 @@ def project(
 
     from ..data.store import Dataset, DatasetError
     from ..encoders import EncoderError
+    from ..files import atomic_write_text
     from .embeddings import EmbeddingError
     from .index import ProjectionIndex
     from .projection import project_video, side_by_side
@@ -104,7 +105,7 @@ def project(
         "mean_similarity": float(proj.similarities.mean()), "frames_not_read": int((~proj.valid).sum()),
         "indices": proj.indices.tolist(), "similarities": [round(float(s), 5) for s in proj.similarities],
     }
-    (out / "projection.json").write_text(json.dumps(summary, indent=1))
+    atomic_write_text(out / "projection.json", json.dumps(summary, indent=1))
     png = side_by_side(proj, out / "side_by_side.png")
     if (~proj.valid).any():
         typer.secho(f"warning: {int((~proj.valid).sum())} of {len(proj.valid)} frames could not be read by "
