@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 from pathlib import Path
 
 import matplotlib
@@ -21,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rlzero.artifacts import bfm_dir  # noqa: E402
-from rlzero.files import atomic_write_text  # noqa: E402
+from rlzero.files import CONFIG_FILE, atomic_path, atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -33,6 +34,12 @@ def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
     idx = np.arange(1, len(values) + 1)
     lo = np.maximum(idx - window, 0)
     return (sums[idx] - sums[lo]) / (idx - lo)
+
+
+def data_switches(folder: Path) -> list[int]:
+    """Gradient steps where the model's training record starts a new stretch (other data, or a warm start)."""
+    record = json.loads((folder / CONFIG_FILE).read_text()).get("training") or {}
+    return [int(part["from_step"]) for part in record.get("data", []) if part.get("from_step")]
 
 
 def main() -> None:
@@ -52,6 +59,9 @@ def main() -> None:
         values = np.array([float(r[task]) for r in rows])
         (line,) = ax.plot(steps, values, marker="o", linestyle="none", alpha=0.35)
         ax.plot(steps, trailing_mean(values, args.window), color=line.get_color(), label=task)
+    switches = data_switches(bfm_dir(args.domain))
+    for i, step in enumerate(switches):
+        ax.axvline(step, color="grey", linestyle="--", linewidth=1, label="warm start / new data" if i == 0 else None)
     ax.set_xlabel("gradient steps")
     ax.set_ylabel("zero-shot return (ground truth)")
     ax.set_title(f"{args.domain}: FB cpu preset, reward inference during training\n"
@@ -59,9 +69,13 @@ def main() -> None:
     ax.legend()
     fig.tight_layout()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    fig.savefig(RESULTS / f"learning_curve_{args.domain}.png", dpi=100)
-    lines = [f"# Learning curve, {args.domain}", "", f"`python benchmarks/learning_curve.py --domain {args.domain}`", "",
-             "| step | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
+    with atomic_path(RESULTS / f"learning_curve_{args.domain}.png") as tmp:
+        fig.savefig(tmp, dpi=100)
+    lines = [f"# Learning curve, {args.domain}", "", f"`python benchmarks/learning_curve.py --domain {args.domain}`", ""]
+    if switches:
+        lines += [f"The training record starts a new stretch (warm start or other data) at step(s) "
+                  f"{', '.join(map(str, switches))}; see the model's config.json.", ""]
+    lines += ["| step | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
     lines += [f"| {s} | " + " | ".join(f"{float(r[t]):.1f}" for t in tasks) + " |" for s, r in zip(steps, rows)]
     atomic_write_text(RESULTS / f"learning_curve_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
