@@ -16,8 +16,8 @@ def with_kept_domains(path: Path, key: str, fresh: dict, asked: Iterable[str], o
 
     A domain that was asked for but has no fresh row (its model is gone) loses its old row too.
     """
-    merged = dict(fresh)
+    merged, asked = dict(fresh), set(asked)
     if path.exists():
         kept = json.loads(path.read_text())[key]
-        merged.update({d: row for d, row in kept.items() if d not in set(asked)})
+        merged.update({d: row for d, row in kept.items() if d not in asked})
     return {d: merged[d] for d in order if d in merged}
