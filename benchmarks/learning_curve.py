@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 from pathlib import Path
 
 import matplotlib
@@ -22,7 +21,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rlzero.artifacts import bfm_dir  # noqa: E402
-from rlzero.files import CONFIG_FILE, atomic_path, atomic_write_text  # noqa: E402
+from rlzero.bfm import FBModel  # noqa: E402
+from rlzero.files import atomic_path, atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -36,9 +36,9 @@ def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
     return (sums[idx] - sums[lo]) / (idx - lo)
 
 
-def data_switches(folder: Path) -> list[int]:
+def data_switches(domain: str) -> list[int]:
     """Gradient steps where the model's training record starts a new stretch (other data, or a warm start)."""
-    record = json.loads((folder / CONFIG_FILE).read_text()).get("training") or {}
+    record = FBModel.load(bfm_dir(domain), expected_domain=domain).provenance
     return [int(part["from_step"]) for part in record.get("data", []) if part.get("from_step")]
 
 
@@ -59,7 +59,7 @@ def main() -> None:
         values = np.array([float(r[task]) for r in rows])
         (line,) = ax.plot(steps, values, marker="o", linestyle="none", alpha=0.35)
         ax.plot(steps, trailing_mean(values, args.window), color=line.get_color(), label=task)
-    switches = data_switches(bfm_dir(args.domain))
+    switches = data_switches(args.domain)
     for i, step in enumerate(switches):
         ax.axvline(step, color="grey", linestyle="--", linewidth=1, label="warm start / new data" if i == 0 else None)
     ax.set_xlabel("gradient steps")
