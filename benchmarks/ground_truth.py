@@ -11,7 +11,8 @@ policy that shares nothing with RLZero or the baselines: ``rlzero collect --doma
 --out data/D-T`` (``--expert-root`` keeps such replays apart from the FB training data). ``--expert
 dataset`` cuts it from held-out episodes of the reward-free data instead.
 
-* RLZero: ``RLZero.load(domain).from_video(frames)``: project onto the committed index, imitate in closed form.
+* RLZero: ``RLZero.load(domain).from_video(frames, method=...)``: project onto the committed index, imitate
+  with the Theorem 1 discriminator (``rlzero_disc``, the default) or the paper's closed form (``rlzero``).
 * TD3 (TD3+BC) and IQL: trained on the dataset steps with stored embeddings of ``--reward-encoder``; each
   step is rewarded by the cosine of its next frame stack with the clip's mean stack embedding, standardised.
 * SMODICE: the same steps, with the clip's projected states (RLZero's own projection) as expert states.
@@ -21,8 +22,8 @@ seed): the true return of ``--episodes`` rollouts (the same initial states for e
 distribution-matching return of those rollouts (one DMReward per task: projected states vs 100k states
 of the dataset), and the request-time seconds (RLZero: project + imitate; TD3/IQL: similarity
 rewards + training; SMODICE: projection + discriminator + training). RLZero has no training seed: its
-seeds differ only in the rollouts' initial states. Mann-Whitney U (two-sided) compares RLZero with each
-baseline over the pooled episode returns.
+seeds differ only in the rollouts' initial states. Mann-Whitney U (two-sided) compares RLZero's default
+(the discriminator) with each other method over the pooled episode returns.
 
 Every finished cell is cached in <results>/ground_truth_cells.json: a rerun skips it unless its
 setup (dataset, preset, encoder, clip; for RLZero also the FB model) changed, so a new FB model reruns
@@ -74,8 +75,12 @@ from _results import with_kept_domains  # noqa: E402
 RESULTS = Path(__file__).parent / "results"
 GT_TASKS = {"walker": ("stand", "walk", "run"), "cheetah": ("run",), "quadruped": ("stand", "walk"),
             "stickman": ("stand", "walk")}
-METHODS = ("rlzero", "td3", "iql", "smodice")
-BASELINES = METHODS[1:]
+# rlzero imitates the projection in the paper's closed form; rlzero_disc imitates the same projection with the
+# Theorem 1 discriminator (z = E_rho[nu B], nu = log rho_E / rho; a small classifier trained at request time)
+RLZERO = {"rlzero": "closed_form", "rlzero_disc": "discriminator"}
+BASELINES = ("td3", "iql", "smodice")
+LABELS = {"rlzero": "rlzero (closed form)", "rlzero_disc": "rlzero (discriminator)"}
+METHODS = (*RLZERO, *BASELINES)
 EVAL_SEED = 10_000  # rollouts of seed s start from env seeds EVAL_SEED + 100 s + i, shared by all methods
 K = 3  # frames per stack for the similarity reward, as in the paper
 DM_STATES = 100_000  # dataset states (rho) the distribution-matching discriminator sees, drawn with seed 0
@@ -108,6 +113,14 @@ def blocker(domain: str, data_root: Path, encoder: str) -> str | None:
     except EmbeddingError as exc:
         return f"no usable {encoder} embeddings for the baselines: {exc}"
     return None
+
+
+def index_held(episodes: list[int], total: int | None) -> str:
+    """Which of the dataset's episodes the committed index copies; none where it was cut from an earlier
+    collection (the RND data is recollected each session and is not bitwise reproducible)."""
+    if episodes:
+        return f"episodes {episodes[0]}..{episodes[-1]}"
+    return f"{total} episodes of an earlier collection (none of this one)"
 
 
 class Cache:
@@ -149,12 +162,13 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
     model_crc = file_crc(bfm_dir(domain) / "model.safetensors")
     states = source.load(keys=("state",))["state"]
     dm_states = states[np.random.default_rng(0).choice(len(states), min(len(states), DM_STATES), replace=False)]
-    print(f"{domain}: RLZero index holds episodes {index_episodes[:3]}..{index_episodes[-1]} of {source.root}; "
+    print(f"{domain}: RLZero index holds {index_held(index_episodes, rz.index.dataset.num_episodes)} of {source.root}; "
           f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
     fb_training = rz.model.provenance
     fb_data = sorted({f"{d['name']} ({d['explorer']})" for stretch in fb_training.get("data", [])
                       if isinstance(stretch["datasets"], list) for d in stretch["datasets"]})
-    out = {"index_episodes": index_episodes, "fb_steps": fb_training.get("steps"),
+    out = {"index_episodes": index_episodes, "index_episodes_total": rz.index.dataset.num_episodes,
+           "fb_steps": fb_training.get("steps"),
            "fb_data": fb_data or ["not recorded"], "train_episodes": train_episodes, "train_steps": len(data),
            "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
            "tasks": {}}
@@ -180,7 +194,7 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
         dm = DMReward.fit(projection.states, dm_states, seed=0)
         common = [clip.summary(), args.episodes, projection.indices.tolist(), source.manifest.checksums]
         fingerprints = {
-            "rlzero": crc([common, "rlzero", rz.index.embeddings.meta.fingerprint, model_crc]),
+            **{m: crc([common, m, rz.index.embeddings.meta.fingerprint, model_crc]) for m in RLZERO},
             **{m: crc([common, m, dataclasses.asdict(configs[m]), emb.meta.spec, emb.meta.fingerprint])
                for m in BASELINES},
         }
@@ -214,8 +228,8 @@ def run_cell(method: str, rz: RLZero, frames: np.ndarray, data, rewards, reward_
     """Train (or infer) one method's policy from the clip and time it, in wall and CPU seconds (the machine's
     cores are shared, so wall time depends on the other jobs; CPU time much less)."""
     t, c = time.perf_counter(), time.process_time()
-    if method == "rlzero":
-        result = rz.from_video(frames, with_frames=False)  # the retrieved frames are for pictures only
+    if method in RLZERO:  # the retrieved frames are for pictures only
+        result = rz.from_video(frames, method=RLZERO[method], with_frames=False)
         policy, before = result.policy.act, (0.0, 0.0)
         wall = result.timings["project_s"] + result.timings["imitate_s"]  # without reading the video
     elif method == "smodice":
@@ -229,8 +243,11 @@ def run_cell(method: str, rz: RLZero, frames: np.ndarray, data, rewards, reward_
 
 
 def summarise(rows: list[dict]) -> dict:
-    """Mean ± population std over seeds of the per-seed means; Mann-Whitney U of RLZero vs each baseline."""
+    """Mean ± population std over seeds of the per-seed means; Mann-Whitney U of RLZero's default imitation
+    (the discriminator, where the rows have it) against every other method."""
     by = {m: [r for r in rows if r["method"] == m] for m in METHODS}
+    by = {m: cells for m, cells in by.items() if cells}
+    reference = "rlzero_disc" if "rlzero_disc" in by else "rlzero"
     out = {}
     for method, cells in by.items():
         seed_means = np.array([np.mean(c["returns"]) for c in cells])
@@ -239,9 +256,10 @@ def summarise(rows: list[dict]) -> dict:
                  "dm_mean": float(seed_dm.mean()), "dm_std": float(seed_dm.std()),
                  "request_s": float(np.mean([c["request_s"] for c in cells])),
                  "request_cpu_s": float(np.mean([c["request_cpu_s"] for c in cells]))}
-        if method != "rlzero":
+        if method != reference:
+            entry["mwu_reference"] = reference
             for metric in ("returns", "dm_returns"):
-                ours = np.concatenate([c[metric] for c in by["rlzero"]])
+                ours = np.concatenate([c[metric] for c in by[reference]])
                 theirs = np.concatenate([c[metric] for c in cells])
                 test = mannwhitneyu(ours, theirs, alternative="two-sided")
                 entry[f"mwu_{metric}"] = {"U_rlzero": float(test.statistic), "p": float(test.pvalue),
@@ -271,8 +289,11 @@ def markdown(results: dict) -> str:
              "dataset (`dataset`), starting after the first `expert_skip` steps of an episode (the reset transient: "
              "the body falls from its spawn pose); every method gets the same clip; `mean reward` is its per-step mean "
              "(x1000 = the return of holding it a whole episode). RLZero: project + imitate (closed form) with the "
-             "committed FB model and index. TD3 = TD3+BC "
-             "and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected states. "
+             "committed FB model and index; rlzero (discriminator): the same projection imitated with the "
+             "Theorem 1 discriminator, RLZero's default since it was measured here (`rlzero.imitate`); p and "
+             "P(RLZero >) compare it with each other row (sections measured before it compare the closed form). "
+             "TD3 = TD3+BC and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected "
+             "states. "
              "Returns: mean ± std over seeds of each seed's mean over its episodes; DM return: distribution-matching "
              "return (projected states vs dataset states) of the same rollouts. p: two-sided Mann-Whitney U, RLZero "
              "vs the row's method, over the pooled episodes; P(RLZero >) = U / (n1 n2), the chance that an RLZero "
@@ -293,8 +314,8 @@ def markdown(results: dict) -> str:
                   f"expert `{s['expert']}` (skip {s['expert_skip']}); {d['wall_minutes']:.1f} min wall for this "
                   "domain (cached cells are not rerun).", "",
                   f"Baselines train on {d['train_steps']} steps ({len(d['train_episodes'])} rendered episodes) with "
-                  f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds episodes "
-                  f"{d['index_episodes'][0]}..{d['index_episodes'][-1]} and its FB model has trained "
+                  f"{d['reward_encoder']['encoder']} embeddings; RLZero's index holds "
+                  f"{index_held(d['index_episodes'], d.get('index_episodes_total'))} and its FB model has trained "
                   f"{d['fb_steps']} gradient steps on {', '.join(d['fb_data'])}; training steps per baseline: "
                   + ", ".join(f"{m} {c['steps']}" for m, c in d["configs"].items()) + ".", "",
                   "| task | clip (dataset, episode, start) | clip mean reward | mean cosine of projection |",
@@ -307,6 +328,7 @@ def markdown(results: dict) -> str:
                   "P(RLZero >) return | p (DM return) | P(RLZero >) DM |", "|---|---|---|---|---|---|---|---|---|"]
         for task, t in d["tasks"].items():
             for method, e in t["summary"].items():
+                method = LABELS.get(method, method)
                 tests = [mwu_cells(e.get(f"mwu_{m}")) for m in ("returns", "dm_returns")]
                 lines.append(f"| {task} | {method} | {e['return_mean']:.1f} ± {e['return_std']:.1f} | "
                              f"{e['dm_mean']:.1f} ± {e['dm_std']:.1f} | "

@@ -54,7 +54,7 @@ def test_api_projects_in_domain_clip_onto_itself_and_returns_a_policy(artefacts)
     assert result.policy.act(np.zeros(24, np.float32)).shape == (6,)
     episode = result.policy.rollout(task="stand", steps=20)
     assert episode.states.shape == (1, 21, 24)
-    z2 = rz.from_video(frames, method="discriminator").z
+    z2 = rz.from_video(frames, method="closed_form").z
     assert np.isclose(np.linalg.norm(z2), np.sqrt(8), atol=1e-4)
 
 

@@ -331,7 +331,8 @@ def imitate(
     domain: str = typer.Option(...),
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option("closed_form", help="closed_form (RLZero) or discriminator (Theorem 1)"),
+    method: str = typer.Option("discriminator", help="discriminator (Theorem 1; why it is the default: "
+                               "rlzero.imitate) or closed_form (the paper's)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
     seed: int = typer.Option(0),
@@ -349,7 +350,8 @@ def prompt(
     video: Path = typer.Option(None, help="a reference video as the prompt instead of text (works offline)"),
     out: Path = typer.Option(Path("outputs/prompt"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option("closed_form", help="closed_form (RLZero) or discriminator (Theorem 1)"),
+    method: str = typer.Option("discriminator", help="discriminator (Theorem 1; why it is the default: "
+                               "rlzero.imitate) or closed_form (the paper's)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
     seed: int = typer.Option(0),

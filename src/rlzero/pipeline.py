@@ -26,7 +26,7 @@ from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
-from .imitate import Policy, infer_z
+from .imitate import DEFAULT_METHOD, Policy, infer_z
 from .project import (
     Projection,
     ProjectionIndex,
@@ -91,7 +91,7 @@ class RLZero:
         states = InferenceData.load(inference).states if inference.exists() else ds.load(keys=("state",))["state"]
         return cls(model, index, states)
 
-    def from_video(self, video: str | Path | np.ndarray, *, method: str = "closed_form",
+    def from_video(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD,
                    with_frames: bool = True) -> Result:
         """Project every frame of ``video`` (a path, or frames) onto the dataset and imitate the states.
 
@@ -124,7 +124,7 @@ class RLZero:
                 raise ArtefactError(str(exc)) from exc
         return self._imaginer
 
-    def from_prompt(self, prompt: str, *, method: str = "closed_form") -> Result:
+    def from_prompt(self, prompt: str, *, method: str = DEFAULT_METHOD) -> Result:
         """Imagine a clip of ``prompt`` (kept as ``Result.imagined``), then :meth:`from_video` on it.
 
         Needs a video model trained on a video-language encoder's embeddings; the committed ones use
@@ -138,7 +138,7 @@ class RLZero:
             raise ArtefactError(str(exc)) from exc
         return self._from_imagined(frames, time.perf_counter() - start, method)
 
-    def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = "closed_form") -> Result:
+    def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD) -> Result:
         """A reference video as the prompt: embed it, imagine the domain's version, project and imitate that."""
         imaginer = self.imaginer()
         start = time.perf_counter()

@@ -2,6 +2,12 @@
 
 RLZero's closed form matches the state distribution of the projected states: z = normalise(mean B(s)).
 The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and uses z = E_rho[nu B].
+
+The discriminator is the default. With the committed walker model and a task agent's clip, it earns 877 / 359 /
+120 on stand / walk / run against the closed form's 472 / 30 / 98 (benchmarks/results/ground_truth.md). Imitating
+the models' own rollouts, it is as good or better on 7 of 8 walker and quadruped tasks (imitation.md). It costs
+about 0.7 s of classifier training per request. The paper's closed form stays one argument away:
+``method="closed_form"``.
 """
 
 from __future__ import annotations
@@ -14,9 +20,10 @@ from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
 
 METHODS = ("closed_form", "discriminator")
+DEFAULT_METHOD = "discriminator"
 
 
-def infer_z(model: FBModel, states: np.ndarray, method: str = "closed_form",
+def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
             dataset_states: np.ndarray | None = None) -> np.ndarray:
     """z that imitates ``states``; the discriminator needs samples of the dataset's states as rho."""
     if method == "closed_form":
