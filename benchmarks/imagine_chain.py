@@ -1,6 +1,7 @@
 """The chain that works offline: expert clip -> embedding -> imagined clip -> project -> imitate -> return.
 
 Usage: python benchmarks/imagine_chain.py [--domain walker] [--tasks stand walk] [--clips 3] [--episodes 5]
+       [--method discriminator|closed_form]
 
 The expert of a task is one rollout of the best policy at hand for it, pi_z of the zero-shot
 reward-inferred z (as in benchmarks/imitation.py); its frames are rendered, so they are held out from
@@ -39,6 +40,7 @@ from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  
 from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.imagine.inference import Imaginer, frame_strip, load_mapper  # noqa: E402
 from rlzero.imagine.model import ImagineError  # noqa: E402
+from rlzero.imitate import DEFAULT_METHOD, METHODS  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -55,6 +57,7 @@ def main() -> None:
     parser.add_argument("--clips", type=int, default=3, help="windows of each expert episode")
     parser.add_argument("--episodes", type=int, default=5, help="rollouts per z")
     parser.add_argument("--seed", type=int, default=777, help="the expert episode's seed")
+    parser.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD, help="how projected states are imitated")
     args = parser.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -81,7 +84,7 @@ def main() -> None:
             frames = render_physics(args.domain, physics[s : s + cfg.span : cfg.frame_stride])
             emb = imaginer.encoder.encode_clips([frames])[0]
             imagined = imaginer.model.imagine(emb)
-            from_expert, from_imagined = rz.from_video(frames), rz.from_video(imagined)
+            from_expert, from_imagined = (rz.from_video(f, method=args.method) for f in (frames, imagined))
             if s == starts[0]:
                 pictures += [frames, from_expert.projection.retrieved_frames, imagined,
                              from_imagined.projection.retrieved_frames]
@@ -104,14 +107,16 @@ def main() -> None:
                 summary[k] = {"mean_return": mean, "fraction_of_projected_expert": mean / ref if ref > 0 else float("nan")}
         results[task] = summary
     fb_steps = rz.model.provenance.get("steps")
-    out = {"domain": args.domain, "episodes": args.episodes, "clips": args.clips, "expert_seed": args.seed,
-           "fb_steps": fb_steps, "seconds": round(time.perf_counter() - t0, 1), "results": results}
+    out = {"domain": args.domain, "method": args.method, "episodes": args.episodes, "clips": args.clips,
+           "expert_seed": args.seed, "fb_steps": fb_steps, "seconds": round(time.perf_counter() - t0, 1),
+           "results": results}
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.json", json.dumps(out, indent=2))
     lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
              f"`python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} --clips "
-             f"{args.clips} --episodes {args.episodes}`: mean return over {args.clips} windows x {args.episodes} "
-             f"rollouts with the committed FB model ({fb_steps} gradient steps) and its latent mapper; fraction = "
+             f"{args.clips} --episodes {args.episodes} --method {args.method}`: mean return over {args.clips} "
+             f"windows x {args.episodes} rollouts with the committed FB model ({fb_steps} gradient steps) and its "
+             f"latent mapper, projections imitated with the {args.method.replace('_', ' ')}; fraction = "
              "method / projected expert clip.", "",
              "| task | expert | projected expert | imagined | fraction | mapper | fraction | random z | fraction |",
              "|---|---|---|---|---|---|---|---|---|"]
