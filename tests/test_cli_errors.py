@@ -103,3 +103,15 @@ def test_collect_task_explorer_takes_its_own_settings(tmp_path):
     assert err.startswith("error: --set 'rnd_dim=8': expected key=value with key one of ")
     assert "update_every" in err and err.count("rnd_dim") == 1
     assert not (tmp_path / "x").exists()
+
+
+def test_set_overrides_are_typed_and_a_bad_value_is_named():
+    from rlzero.bfm.config import FBConfig
+    from rlzero.configs import parse_overrides
+
+    assert parse_overrides(["bf16=false", "obs_norm=Yes", "z_dim=8", "discount=0.9"], FBConfig) == {
+        "bf16": False, "obs_norm": True, "z_dim": 8, "discount": 0.9}
+    with pytest.raises(ValueError, match="'bf16=flase': 'flase' is not a valid bool"):
+        parse_overrides(["bf16=flase"], FBConfig)
+    with pytest.raises(ValueError, match="expected key=value with key one of"):
+        parse_overrides(["z_dim=8"], FBConfig, exclude=("z_dim",))

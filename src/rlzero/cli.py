@@ -230,22 +230,12 @@ def train(
 
 
 def _parse_overrides(items: list[str], config: type) -> dict[str, object]:
-    """``key=value`` pairs typed after the field of the ``config`` dataclass they name."""
-    import dataclasses
+    from .configs import parse_overrides
 
-    types = {f.name: f.type for f in dataclasses.fields(config)}
-    out: dict[str, object] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or key not in types:
-            _fail(f"--set {item!r}: expected key=value with key one of {', '.join(sorted(types))}")
-        kind = types[key]
-        try:
-            out[key] = (value.lower() in ("1", "true", "yes")) if kind in (bool, "bool") else (
-                float(value) if kind in (float, "float") else int(value))
-        except ValueError:
-            _fail(f"--set {item!r}: {value!r} is not a valid {kind}")
-    return out
+    try:
+        return parse_overrides(items, config)
+    except ValueError as exc:
+        _fail(str(exc))
 
 
 def _publish_run(run: Path, domain: str) -> None:

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import re
 import shutil
 from pathlib import Path
 
 import typer
+
+from ..configs import parse_overrides
 
 DEFAULT_ENCODER = "efficientnet-lite0"
 
@@ -19,19 +20,11 @@ def _fail(message: str) -> None:
 
 
 def _overrides(items: list[str], config: type) -> dict[str, object]:
-    """``key=value`` pairs typed after the field of the ``config`` dataclass they name."""
-    types = {f.name: f.type for f in dataclasses.fields(config)}
-    out: dict[str, object] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or key not in types or key == "embed_dim":
-            _fail(f"--set {item!r}: expected key=value with key one of {', '.join(sorted(set(types) - {'embed_dim'}))}")
-        kind = types[key]
-        try:
-            out[key] = float(value) if kind in (float, "float") else int(value)
-        except ValueError:
-            _fail(f"--set {item!r}: {value!r} is not a valid {kind}")
-    return out
+    """``--set`` fields; ``embed_dim`` is the encoder's, not a choice."""
+    try:
+        return parse_overrides(items, config, exclude=("embed_dim",))
+    except ValueError as exc:
+        _fail(str(exc))
 
 
 def _clip_encoder(name: str, model: str | None):
