@@ -5,7 +5,8 @@ The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and u
 
 The discriminator is the default. With the committed walker model and a task agent's clip, it earns 877 / 359 /
 120 on stand / walk / run against the closed form's 472 / 30 / 98 (benchmarks/results/ground_truth.md). Imitating
-the models' own rollouts, it is as good or better on 7 of 8 walker and quadruped tasks (imitation.md). It costs
+the models' own rollouts (imitation.md), it is as good or better on 10 of 14 tasks; it loses walker flip, stickman
+walk and cheetah's two backward tasks, and wins cheetah walk 2.12 to 0.03 of the demonstration. It costs
 about 0.7 s of classifier training per request. The paper's closed form stays one argument away:
 ``method="closed_form"``.
 """
