@@ -28,7 +28,7 @@ RESULTS = Path(__file__).parent / "results"
 
 CASES = [
     ("cpu", {}),
-    ("cpu", {"batch_size": 256}),
+    ("cpu", {"batch_size": 512}),
     ("paper", {}),
 ]
 
