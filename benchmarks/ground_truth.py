@@ -244,10 +244,9 @@ def run_cell(method: str, rz: RLZero, frames: np.ndarray, data, rewards, reward_
 
 def summarise(rows: list[dict]) -> dict:
     """Mean ± population std over seeds of the per-seed means; Mann-Whitney U of RLZero's default imitation
-    (the discriminator, where the rows have it) against every other method."""
+    (the discriminator) against every other method."""
     by = {m: [r for r in rows if r["method"] == m] for m in METHODS}
-    by = {m: cells for m, cells in by.items() if cells}
-    reference = "rlzero_disc" if "rlzero_disc" in by else "rlzero"
+    reference = "rlzero_disc"
     out = {}
     for method, cells in by.items():
         seed_means = np.array([np.mean(c["returns"]) for c in cells])

@@ -72,8 +72,8 @@ class FBConfig(Config):
 PRESETS: dict[str, dict[str, Any]] = {
     # Table "Hyperparameters for zero-shot RL with FB" of the paper (runs at ~2 steps/s on 2 CPU cores).
     "paper": {},
-    # Sized for 2 CPU cores: ~68 steps/s on two AVX512 cores, 30-50 on one beside another job
-    # (benchmarks/results/fb_throughput.md); the paper preset runs ~0.6 steps/s in fp32 there.
+    # Sized for 2 CPU cores: 52-68 steps/s on two AVX512 cores (two sessions), 30-50 on one beside another job
+    # (benchmarks/results/fb_throughput.md); the paper preset runs 0.6-2.7 steps/s in fp32 there.
     "cpu": dict(
         z_dim=50,
         f_hidden=256,
