@@ -86,6 +86,26 @@ def test_training_steps_lower_the_loss_on_synthetic_clips():
     assert np.mean([m["loss"] for m in losses[-5:]]) < np.mean([m["loss"] for m in losses[:5]])
 
 
+def test_the_posterior_carries_what_the_embedding_cannot():
+    """Squares at random places under one shared embedding: only the posterior can know where they are, so
+    reconstruction must beat imagination. With the pixel loss averaged instead of summed over a frame, the
+    KL term won and both stayed at the same blurry mean (0.062 each here)."""
+    rng = np.random.default_rng(0)
+    n, t = 16, 8
+    frames = np.zeros((n, t, 64, 64, 3), np.uint8)
+    for i in range(n):
+        for j in range(t):
+            x, y = rng.integers(0, 44, 2)
+            frames[i, j, y : y + 20, x : x + 20] = 220
+    same = np.tile(np.eye(1, 16, dtype=np.float32), (n, 1))
+    clips = ClipSet(list(range(n)), frames, np.arange(n), np.zeros(n, int), same, t, 1)
+    learner = ImagineLearner(tiny_cfg(16, batch_size=4, decode_frames=0), domain="walker", encoder_spec={})
+    losses = [learner.update(*learner.sample(clips)) for _ in range(120)]
+    recon = np.mean([m["recon_mse"] for m in losses[-10:]])
+    imagined = np.mean([m["imagine_mse"] for m in losses[-10:]])
+    assert recon < 0.5 * imagined
+
+
 def test_embed_norm_spreads_near_parallel_embeddings_and_is_saved(trained, tmp_path):
     rng = np.random.default_rng(0)
     base = rng.normal(size=16)

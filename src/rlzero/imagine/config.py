@@ -54,7 +54,7 @@ class ImagineConfig(Config):
     imagine_weight: float = 1.0
     aligner_weight: float = 1.0
     lr: float = 1e-4
-    grad_clip: float = 100.0
+    grad_clip: float = 1000.0
     batch_size: int = 16
     decode_frames: int = 0
     posterior_clips: int = 0

@@ -3,10 +3,14 @@
 One update on a batch of clips and their embeddings e:
 
 * reconstruction: the posterior pass over the real frames (of the first ``posterior_clips`` clips),
-  decoded, against the frames (MSE);
+  decoded, against the frames: squared error summed over a frame's pixels (a unit-variance Gaussian
+  likelihood, as in Dreamer), not averaged. Averaged, 12288 pixel errors of ~0.01 weigh nothing against
+  one free nat of KL, so the posterior carries almost no information and the decoder learns the mean
+  frame; on diverse frames (a walker that falls, turns and rolls) training stalled there;
 * KL between posterior and the dynamics ensemble's prior, DreamerV3-style balanced with free nats;
 * imagination: the open-loop pass from e alone (what :meth:`ImagineModel.imagine` runs), decoded,
-  against the same frames, which is what makes the model generate from an embedding;
+  against the same frames (the same per-frame sum), which is what makes the model generate from an
+  embedding;
 * aligner: denoise noisy copies of e (GenRL's text-free aligner training).
 
 ``decode_frames`` random time steps per batch are decoded (the GRU always runs the whole clip).
@@ -67,6 +71,7 @@ class ImagineLearner:
         target = frames[:, idx]
         n = cfg.posterior_clips or frames.shape[0]
         post = m.observe(frames[:n], e[:n], self.noise)
+        pixels = target[0, 0].numel()
         recon = ((m.decode(post["h"][:, idx], post["s"][:, idx]) - target[:n]) ** 2).mean()
         pm, ps = post["post_mean"][None], post["post_std"][None]
         dyn = gaussian_kl(pm.detach(), ps.detach(), post["prior_mean"], post["prior_std"]).mean()
@@ -75,7 +80,7 @@ class ImagineLearner:
         h, s = m.imagine_latents(e, steps)
         imagined = ((m.decode(h[:, idx], s[:, idx]) - target) ** 2).mean()
         align = aligner_loss(m.aligner, e, cfg.aligner_noise, self.noise)
-        total = recon + kl + cfg.imagine_weight * imagined + cfg.aligner_weight * align
+        total = pixels * (recon + cfg.imagine_weight * imagined) + kl + cfg.aligner_weight * align
         return {"loss": total, "recon_mse": recon, "imagine_mse": imagined, "kl": dyn, "aligner": align}
 
     def update(self, frames: torch.Tensor, e: torch.Tensor) -> dict[str, float]:
