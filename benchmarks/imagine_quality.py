@@ -5,10 +5,12 @@ Usage: python benchmarks/imagine_quality.py [--domain walker] [--dataset data/wa
 The held-out episodes are those of the model's ``split.json`` (never trained on). For each of ``--clips``
 clips spread evenly over them (all by default): the real 32 frames, the reconstruction (posterior pass over the real
 frames) and the imagination (open loop from the clip's embedding alone, what a prompt gets). Per-frame
-MSE (pixels in [0, 1]) against the real frames, compared with two baselines: the mean training frame
-(predicting no motion and no pose at all) and the imagination of *another* held-out clip (what the
-embedding contributes beyond "a generic walker frame"), over all clips and over the quarter that moves
-most (where a generic pose cannot do well). Writes benchmarks/results/imagine_quality_<domain>
+MSE (pixels in [0, 1]) against the real frames, compared with three baselines: the mean training frame
+(predicting no motion and no pose at all), the imagination of *another* held-out clip (what the
+embedding contributes beyond "a generic walker frame") and the training clip whose embedding is nearest
+(how much the embedding pins down the pixels at all: where a real clip retrieved by it is further off than
+the mean frame, an MSE-trained imagination can only blur towards the mean), over all clips and over the
+quarter that moves most (where a generic pose cannot do well). Writes benchmarks/results/imagine_quality_<domain>
 .json/.md/.png (rows: real, reconstructed, imagined, for four clips) and imagine_training_<domain>.png/.csv
 from the model's logs.
 """
@@ -56,12 +58,14 @@ def mean_frame(ds: Dataset, episodes: list[int], stride: int) -> np.ndarray:
     return (acc / len(episodes)).round().astype(np.uint8)
 
 
-def quality(real: np.ndarray, recon: np.ndarray, gen: np.ndarray, mean: np.ndarray) -> dict[str, float]:
-    """Mean per-frame MSEs of a set of clips, with the two baselines."""
+def quality(real: np.ndarray, recon: np.ndarray, gen: np.ndarray, mean: np.ndarray,
+            nearest: np.ndarray) -> dict[str, float]:
+    """Mean per-frame MSEs of a set of clips, with the baselines."""
     other = np.roll(gen, len(gen) // 2, axis=0) if len(gen) > 1 else gen  # each clip vs another's imagination
     gen_err, mean_err = mse(gen, real).mean(1), mse(mean[None, None], real).mean(1)
     return {"reconstruction": float(mse(recon, real).mean()), "imagination": float(gen_err.mean()),
             "mean_frame_baseline": float(mean_err.mean()), "other_clip_imagination": float(mse(other, real).mean()),
+            "nearest_training_clip": float(mse(nearest, real).mean()),
             "imagination_beats_mean_frame": float((gen_err < mean_err).mean())}
 
 
@@ -118,13 +122,16 @@ def main() -> None:
     gen = np.concatenate([model.imagine(emb[i : i + 8]) for i in range(0, len(idx), 8)])
     train_eps = split["train"][:: max(1, len(split["train"]) // args.mean_episodes)][: args.mean_episodes]
     mean = mean_frame(ds, train_eps, cfg.frame_stride)
+    train = build_clip_set(ds, encoder, split["train"], cfg)
+    nearest = train.batch(np.argmax(emb @ train.embeddings.T, axis=1))
+    del train
     motion = mse(real[:, 1:], real[:, :-1]).mean(1)  # how much each real clip moves
     moving = np.argsort(motion)[-max(1, len(idx) // 4) :]
     res = {
         "domain": args.domain, "dataset": str(ds.root), "heldout_episodes": split["heldout"], "clips": len(idx),
         "frames_per_clip": cfg.clip_length, "frame_stride": cfg.frame_stride, "encoder": model.encoder_spec,
-        "all_clips": quality(real, recon, gen, mean),
-        "moving_quarter": quality(real[moving], recon[moving], gen[moving], mean),
+        "all_clips": quality(real, recon, gen, mean, nearest),
+        "moving_quarter": quality(real[moving], recon[moving], gen[moving], mean, nearest[moving]),
         "imagination_mse_by_frame": [round(float(v), 6) for v in mse(gen, real).mean(0)],
         "seconds": round(time.perf_counter() - t0, 1),
     }
@@ -147,6 +154,7 @@ def main() -> None:
              "imagination": "imagination (from the clip's embedding alone)",
              "mean_frame_baseline": "baseline: mean training frame",
              "other_clip_imagination": "baseline: imagination of another clip of the set",
+             "nearest_training_clip": "baseline: the training clip with the nearest embedding",
              "imagination_beats_mean_frame": "share of clips where imagination beats the mean frame"}
     for key, name in names.items():
         a, b = res["all_clips"][key], res["moving_quarter"][key]

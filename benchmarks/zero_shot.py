@@ -34,17 +34,23 @@ FLOORS = {
 }
 
 
-def train_facts(folder: Path) -> dict[str, float]:
-    """Gradient steps and wall time from the published training log, when there is one."""
+def train_facts(folder: Path) -> dict[str, float | str]:
+    """Gradient steps and wall time from the published training log, and the explorers of the datasets the
+    model trained on last (``rnd``, or e.g. ``rnd + task:run`` where task replay topped it up)."""
+    training = json.loads((folder / "config.json").read_text()).get("training", {})
+    parts = training.get("data", [])
+    facts: dict[str, float | str] = {}
+    if parts:
+        facts["data"] = " + ".join(d["explorer"] for d in parts[-1]["datasets"])
     log = folder / "train_log.csv"
     if not log.exists():
-        return {}
+        return facts
     rows = [line.split(",") for line in log.read_text().splitlines()]
     head = rows[0]
     steps = [int(float(r[head.index("step")])) for r in rows[1:]]
     rates = [float(r[head.index("steps_per_s")]) for r in rows[1:]]
     seconds = sum((b - a) / rate for a, b, rate in zip([0, *steps[:-1]], steps, rates))
-    return {"gradient_steps": steps[-1], "train_minutes": seconds / 60}
+    return {**facts, "gradient_steps": steps[-1], "train_minutes": seconds / 60}
 
 
 def main() -> None:
@@ -78,10 +84,12 @@ def main() -> None:
              "Mean +- std over each row's episodes (seeds 0..n-1). `return`: the paper's z = normalise(E[r B]); "
              "`centred`: the same from r - E[r], which changes no policy's ranking in DMC's episodes but drops "
              "the E[r] E[B] pull toward the data's average state. `met` compares each with the floor. "
-             "`train min` is the wall time of the training log's steps on this machine's shared cores.", "",
-             "| domain | task | return | centred | floor | met (return / centred) | gradient steps | train min | "
-             "command |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "`train min` is the wall time of the training log's steps on this machine's shared cores. `data`: the "
+             "explorers of the datasets trained on (`task:T` is the replay of an agent trained on task T's reward, "
+             "topping up the RND data as the paper did for stickman).", "",
+             "| domain | task | return | centred | floor | met (return / centred) | data | gradient steps | "
+             "train min | command |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for domain, d in results.items():
         for task, r in d["tasks"].items():
             floor = r["floor"]
@@ -90,6 +98,7 @@ def main() -> None:
             minutes = d["train"].get("train_minutes")
             lines.append(f"| {domain} | {task} | {r['mean']:.1f} +- {r['std']:.1f} | "
                          f"{r['centred_mean']:.1f} +- {r['centred_std']:.1f} | {floor or ''} | {met} | "
+                         f"{d['train'].get('data', '')} | "
                          f"{d['train'].get('gradient_steps', '')} | {'' if minutes is None else round(minutes)} | "
                          f"`{d.get('command', '')}` |")
     atomic_write_text(RESULTS / "zero_shot.md", "\n".join(lines) + "\n")
