@@ -1,7 +1,7 @@
 """The chain that works offline: expert clip -> embedding -> imagined clip -> project -> imitate -> return.
 
 Usage: python benchmarks/imagine_chain.py [--domain walker] [--tasks stand walk] [--clips 3] [--episodes 5]
-       [--method discriminator|closed_form]
+       [--methods discriminator closed_form]
 
 The expert of a task is one rollout of the best policy at hand for it, pi_z of the zero-shot
 reward-inferred z (as in benchmarks/imitation.py); its frames are rendered, so they are held out from
@@ -14,8 +14,10 @@ every model's training data. From each of ``--clips`` windows of the expert epis
   mapper -> z, no video, no projection;
 * random z: a z from the sphere, the floor any method must clear for the fraction to mean something.
 
-Each z's policy is rolled out for ``--episodes`` episodes and scored with the task's true reward. The
-fraction is the method's mean return over the projected expert's. Writes
+The projected expert and the imagined clip are imitated with each of ``--methods`` (the default
+discriminator first, then the paper's closed form). Each z's policy is rolled out for ``--episodes``
+episodes and scored with the task's true reward. The fraction is a column's mean return over the projected
+expert's, for the same method. Writes
 benchmarks/results/imagine_chain_<domain>.json, .md and .png (expert clip, its projection, the imagined
 clip, its projection).
 """
@@ -57,7 +59,9 @@ def main() -> None:
     parser.add_argument("--clips", type=int, default=3, help="windows of each expert episode")
     parser.add_argument("--episodes", type=int, default=5, help="rollouts per z")
     parser.add_argument("--seed", type=int, default=777, help="the expert episode's seed")
-    parser.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD, help="how projected states are imitated")
+    others = sorted(set(METHODS) - {DEFAULT_METHOD})
+    parser.add_argument("--methods", nargs="+", choices=METHODS, default=[DEFAULT_METHOD, *others],
+                        help="how projected states are imitated; each gets its own rows, the first its picture")
     args = parser.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -84,51 +88,56 @@ def main() -> None:
             frames = render_physics(args.domain, physics[s : s + cfg.span : cfg.frame_stride])
             emb = imaginer.encoder.encode_clips([frames])[0]
             imagined = imaginer.model.imagine(emb)
-            from_expert, from_imagined = (rz.from_video(f, method=args.method) for f in (frames, imagined))
-            if s == starts[0]:
-                pictures += [frames, from_expert.projection.retrieved_frames, imagined,
-                             from_imagined.projection.retrieved_frames]
-            z = {"projected_expert": from_expert.z, "imagined": from_imagined.z,
-                 "random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
+            z = {"random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
+            for method in args.methods:
+                from_expert, from_imagined = (rz.from_video(f, method=method) for f in (frames, imagined))
+                if s == starts[0] and method == args.methods[0]:
+                    pictures += [frames, from_expert.projection.retrieved_frames, imagined,
+                                 from_imagined.projection.retrieved_frames]
+                z[f"projected_expert/{method}"], z[f"imagined/{method}"] = from_expert.z, from_imagined.z
             if mapper is not None:
-                mframes = render_physics(args.domain, physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample])
+                window = physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample]
+                mframes = render_physics(args.domain, window)
                 z["mapper"] = mapper.infer(imaginer.encoder.encode_clips([mframes])[0])
-            row = {"start": int(s), **{k: score(rz, v, task, args.episodes) for k, v in z.items()},
-                   "cos_imagined_vs_projected": float(z["imagined"] @ z["projected_expert"] / len(z["imagined"]))}
-            if "mapper" in z:
-                row["cos_mapper_vs_projected"] = float(z["mapper"] @ z["projected_expert"] / len(z["mapper"]))
-            rows.append(row)
-            print(task, json.dumps(row))
-        ref = float(np.mean([r["projected_expert"] for r in rows]))
-        summary = {"expert_return": expert.mean, "windows": rows}
-        for k in ("projected_expert", "imagined", "mapper", "random_z"):
-            if k in rows[0]:
-                mean = float(np.mean([r[k] for r in rows]))
-                summary[k] = {"mean_return": mean, "fraction_of_projected_expert": mean / ref if ref > 0 else float("nan")}
+            rows.append({"start": int(s), **{k: score(rz, v, task, args.episodes) for k, v in z.items()}})
+            print(task, json.dumps(rows[-1]))
+        summary = {"expert_return": expert.mean, "windows": rows, "methods": {}}
+        for method in args.methods:
+            ref = float(np.mean([r[f"projected_expert/{method}"] for r in rows]))
+            part = {"projected_expert": ref}
+            for k in (f"imagined/{method}", "mapper", "random_z"):
+                if k in rows[0]:
+                    mean = float(np.mean([r[k] for r in rows]))
+                    part[k.split("/")[0]] = {"mean_return": mean,
+                                             "fraction_of_projected_expert": mean / ref if ref > 0 else float("nan")}
+            summary["methods"][method] = part
         results[task] = summary
     fb_steps = rz.model.provenance.get("steps")
-    out = {"domain": args.domain, "method": args.method, "episodes": args.episodes, "clips": args.clips,
+    out = {"domain": args.domain, "methods": args.methods, "episodes": args.episodes, "clips": args.clips,
            "expert_seed": args.seed, "fb_steps": fb_steps, "seconds": round(time.perf_counter() - t0, 1),
            "results": results}
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.json", json.dumps(out, indent=2))
     lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
              f"`python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} --clips "
-             f"{args.clips} --episodes {args.episodes} --method {args.method}`: mean return over {args.clips} "
-             f"windows x {args.episodes} rollouts with the committed FB model ({fb_steps} gradient steps) and its "
-             f"latent mapper, projections imitated with the {args.method.replace('_', ' ')}; fraction = "
-             "method / projected expert clip.", "",
-             "| task | expert | projected expert | imagined | fraction | mapper | fraction | random z | fraction |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             f"{args.clips} --episodes {args.episodes} --methods {' '.join(args.methods)}`: mean return over "
+             f"{args.clips} windows x {args.episodes} rollouts with the committed FB model ({fb_steps} gradient steps) "
+             "and its latent mapper; the projections are imitated with each method (`method`), the mapper and a "
+             "random z need no imitation. fraction = column / that method's projected expert clip.", "",
+             "| task | method | expert | projected expert | imagined | fraction | mapper | fraction | random z | "
+             "fraction |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for task, r in results.items():
-        cells = [f"{r['expert_return']:.1f}", f"{r['projected_expert']['mean_return']:.1f}"]
-        for k in ("imagined", "mapper", "random_z"):
-            cells += ([f"{r[k]['mean_return']:.1f}", f"{r[k]['fraction_of_projected_expert']:.2f}"] if k in r
-                      else ["-", "-"])
-        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+        for method, m in r["methods"].items():
+            cells = [method.replace("_", " "), f"{r['expert_return']:.1f}", f"{m['projected_expert']:.1f}"]
+            for k in ("imagined", "mapper", "random_z"):
+                cells += ([f"{m[k]['mean_return']:.1f}", f"{m[k]['fraction_of_projected_expert']:.2f}"] if k in m
+                          else ["-", "-"])
+            lines.append(f"| {task} | " + " | ".join(cells) + " |")
     png = frame_strip(pictures[0], RESULTS / f"imagine_chain_{args.domain}.png", every=4, rows=pictures)
-    lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), first window, every 4th frame: the expert "
-              "clip, its projection, the imagined clip, its projection."]
+    lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), first window, every 4th frame, imitated "
+              f"with the {args.methods[0].replace('_', ' ')}: the expert clip, its projection, the imagined clip, its "
+              "projection."]
     atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
