@@ -3,10 +3,10 @@
 One update on a batch of clips and their embeddings e:
 
 * reconstruction: the posterior pass over the real frames (of the first ``posterior_clips`` clips),
-  decoded, against the frames: squared error summed over a frame's pixels (a unit-variance Gaussian
-  likelihood, as in Dreamer), not averaged. Averaged, 12288 pixel errors of ~0.01 weigh nothing against
-  one free nat of KL, so the posterior carries almost no information and the decoder learns the mean
-  frame; on diverse frames (a walker that falls, turns and rolls) training stalled there;
+  decoded, against the frames: squared error summed over a frame's pixels (Dreamer's image loss), not
+  averaged. Averaged, the 12288 pixel errors of ~0.01 count as one number of ~0.01 against one free nat
+  of KL, so the posterior carries almost no information and the decoder learns the mean frame; on
+  diverse frames (a walker that falls, turns and rolls) training stalled there;
 * KL between posterior and the dynamics ensemble's prior, DreamerV3-style balanced with free nats;
 * imagination: the open-loop pass from e alone (what :meth:`ImagineModel.imagine` runs), decoded,
   against the same frames (the same per-frame sum), which is what makes the model generate from an
