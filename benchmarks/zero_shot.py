@@ -34,14 +34,15 @@ FLOORS = {
 }
 
 
-def train_facts(folder: Path) -> dict[str, float | str]:
+def train_facts(folder: Path, model: FBModel) -> dict[str, float | str]:
     """Gradient steps and wall time from the published training log, and the explorers of the datasets the
-    model trained on last (``rnd``, or e.g. ``rnd + task:run`` where task replay topped it up)."""
-    training = json.loads((folder / "config.json").read_text()).get("training", {})
-    parts = training.get("data", [])
+    model trained on last (``rnd``, or e.g. ``rnd + task:run`` where task replay topped it up), from its
+    provenance (``not recorded`` for models older than that record)."""
+    parts = model.provenance.get("data", [])
     facts: dict[str, float | str] = {}
     if parts:
-        facts["data"] = " + ".join(d["explorer"] for d in parts[-1]["datasets"])
+        last = parts[-1]["datasets"]
+        facts["data"] = " + ".join(d["explorer"] for d in last) if isinstance(last, list) else str(last)
     log = folder / "train_log.csv"
     if not log.exists():
         return facts
@@ -67,7 +68,7 @@ def main() -> None:
             continue
         model = FBModel.load(folder, expected_domain=domain)
         data = InferenceData.load(folder / INFERENCE_FILE)
-        results[domain] = {"train": train_facts(folder), "episodes": args.episodes, "tasks": {},
+        results[domain] = {"train": train_facts(folder, model), "episodes": args.episodes, "tasks": {},
                            "command": f"python benchmarks/zero_shot.py --domains {domain} --episodes {args.episodes}"}
         for task in get_domain(domain).spec.tasks:
             start = time.perf_counter()
