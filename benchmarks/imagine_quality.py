@@ -50,14 +50,6 @@ def mse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (diff**2).mean(axis=(-3, -2, -1))
 
 
-def mean_frame(ds: Dataset, episodes: list[int], stride: int) -> np.ndarray:
-    L = ds.manifest.episode_length
-    acc = np.zeros((64, 64, 3))
-    for e in episodes:
-        acc += ds.frames(e * L, (e + 1) * L)[::stride].astype(np.float64).mean(0)
-    return (acc / len(episodes)).round().astype(np.uint8)
-
-
 def quality(real: np.ndarray, recon: np.ndarray, gen: np.ndarray, mean: np.ndarray,
             nearest: np.ndarray) -> dict[str, float]:
     """Mean per-frame MSEs of a set of clips, with the baselines."""
@@ -121,8 +113,9 @@ def main() -> None:
     recon = np.concatenate([model.reconstruct(real[i : i + 8], emb[i : i + 8]) for i in range(0, len(idx), 8)])
     gen = np.concatenate([model.imagine(emb[i : i + 8]) for i in range(0, len(idx), 8)])
     train_eps = split["train"][:: max(1, len(split["train"]) // args.mean_episodes)][: args.mean_episodes]
-    mean = mean_frame(ds, train_eps, cfg.frame_stride)
     train = build_clip_set(ds, encoder, split["train"], cfg)
+    picked = [train.episodes.index(e) for e in train_eps]
+    mean = train.frames[picked].mean(axis=(0, 1), dtype=np.float64).round().astype(np.uint8)
     nearest = train.batch(np.argmax(emb @ train.embeddings.T, axis=1))
     del train
     motion = mse(real[:, 1:], real[:, :-1]).mean(1)  # how much each real clip moves
