@@ -6,7 +6,7 @@ then ``--repeats`` requests are timed and the median of each stage is reported:
 
 * ``load_video``: decoding the mp4; ``project``: encoding the frames, frame-stack search, reading the
   retrieved states; ``imitate``: z from the projected states by the pipeline's default method (the
-  discriminator since session 8; ``closed_form``, normalised mean B, takes ~1 ms). Their sum is the
+  discriminator, ~0.7 s of classifier training; ``closed_form``, normalised mean B, takes ~1 ms). Their sum is the
   video -> policy latency the issue bounds (<= 1 s with an index of >= 100k frames);
 * ``frames``: reading the retrieved dataset frames for the side-by-side picture (not needed by the
   policy, so outside the latency);
