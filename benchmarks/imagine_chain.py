@@ -1,11 +1,11 @@
 """The chain that works offline: expert clip -> embedding -> imagined clip -> project -> imitate -> return.
 
-Usage: python benchmarks/imagine_chain.py [--domain walker] [--tasks stand walk] [--clips 3] [--episodes 5]
-       [--methods discriminator closed_form]
+Usage: python benchmarks/imagine_chain.py [--domain walker] [--tasks stand walk] [--experts 2] [--clips 6]
+       [--episodes 5] [--methods discriminator closed_form] [--video-model DIR]
 
-The expert of a task is one rollout of the best policy at hand for it, pi_z of the zero-shot
-reward-inferred z (as in benchmarks/imitation.py); its frames are rendered, so they are held out from
-every model's training data. From each of ``--clips`` windows of the expert episode:
+The experts of a task are ``--experts`` rollouts (seeds 777, 778, ...) of the best policy at hand for it,
+pi_z of the zero-shot reward-inferred z (as in benchmarks/imitation.py); their frames are rendered, so they
+are held out from every model's training data. From each of ``--clips`` windows of each expert episode:
 
 * projected expert: the window's 32 frames (every ``frame_stride`` steps) projected onto the committed
   frame index and imitated, the reference: what the video prompt itself gives;
@@ -17,7 +17,9 @@ every model's training data. From each of ``--clips`` windows of the expert epis
 The projected expert and the imagined clip are imitated with each of ``--methods`` (the default
 discriminator first, then the paper's closed form). Each z's policy is rolled out for ``--episodes``
 episodes and scored with the task's true reward. The fraction is a column's mean return over the projected
-expert's, for the same method. Writes
+expert's, for the same method, over all windows. One window's imitation either walks or does not (returns
+of ~100 or ~700 on walk, for the projected expert as for the imagined clip), so three windows of one
+episode left the walk fraction anywhere between 0.2 and 0.9; the defaults take twelve. Writes
 benchmarks/results/imagine_chain_<domain>.json, .md and .png (expert clip, its projection, the imagined
 clip, its projection).
 """
@@ -56,18 +58,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--domain", default="walker")
     parser.add_argument("--tasks", nargs="+", default=["stand", "walk"])
-    parser.add_argument("--clips", type=int, default=3, help="windows of each expert episode")
+    parser.add_argument("--experts", type=int, default=2, help="expert episodes per task")
+    parser.add_argument("--clips", type=int, default=6, help="windows of each expert episode")
     parser.add_argument("--episodes", type=int, default=5, help="rollouts per z")
-    parser.add_argument("--seed", type=int, default=777, help="the expert episode's seed")
+    parser.add_argument("--seed", type=int, default=777, help="the first expert episode's seed")
     others = sorted(set(METHODS) - {DEFAULT_METHOD})
     parser.add_argument("--methods", nargs="+", choices=METHODS, default=[DEFAULT_METHOD, *others],
                         help="how projected states are imitated; each gets its own rows, the first its picture")
+    parser.add_argument("--video-model", type=Path, default=None,
+                        help="a video model folder to measure instead of the committed one (e.g. runs/X/model)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
     rz = RLZero.load(args.domain)
     data = InferenceData.load(bfm_dir(args.domain) / INFERENCE_FILE)
-    imaginer = Imaginer.load(args.domain)
+    imaginer = Imaginer.load(args.domain, model_dir=args.video_model)
     try:
         mapper = load_mapper(args.domain, rz.model)
     except ImagineError as exc:
@@ -80,27 +85,28 @@ def main() -> None:
     results: dict[str, dict] = {}
     pictures: list[np.ndarray] = []
     for task in args.tasks:
-        expert = zero_shot(rz.model, data, task, episodes=1, seed=args.seed)
-        physics = expert.physics[0]
-        starts = np.linspace(100, len(physics) - span - 1, args.clips).round().astype(int)
+        expert = zero_shot(rz.model, data, task, episodes=args.experts, seed=args.seed)
         rows = []
-        for s in starts:
-            frames = render_physics(args.domain, physics[s : s + cfg.span : cfg.frame_stride])
-            emb = imaginer.encoder.encode_clips([frames])[0]
-            imagined = imaginer.model.imagine(emb)
-            z = {"random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
-            for method in args.methods:
-                from_expert, from_imagined = (rz.from_video(f, method=method) for f in (frames, imagined))
-                if s == starts[0] and method == args.methods[0]:
-                    pictures += [frames, from_expert.projection.retrieved_frames, imagined,
-                                 from_imagined.projection.retrieved_frames]
-                z[f"projected_expert/{method}"], z[f"imagined/{method}"] = from_expert.z, from_imagined.z
-            if mapper is not None:
-                window = physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample]
-                mframes = render_physics(args.domain, window)
-                z["mapper"] = mapper.infer(imaginer.encoder.encode_clips([mframes])[0])
-            rows.append({"start": int(s), **{k: score(rz, v, task, args.episodes) for k, v in z.items()}})
-            print(task, json.dumps(rows[-1]))
+        for e, physics in enumerate(expert.physics):
+            starts = np.linspace(100, len(physics) - span - 1, args.clips).round().astype(int)
+            for s in starts:
+                frames = render_physics(args.domain, physics[s : s + cfg.span : cfg.frame_stride])
+                emb = imaginer.encoder.encode_clips([frames])[0]
+                imagined = imaginer.model.imagine(emb)
+                z = {"random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
+                for method in args.methods:
+                    from_expert, from_imagined = (rz.from_video(f, method=method) for f in (frames, imagined))
+                    if e == 0 and s == starts[0] and method == args.methods[0]:
+                        pictures += [frames, from_expert.projection.retrieved_frames, imagined,
+                                     from_imagined.projection.retrieved_frames]
+                    z[f"projected_expert/{method}"], z[f"imagined/{method}"] = from_expert.z, from_imagined.z
+                if mapper is not None:
+                    window = physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample]
+                    mframes = render_physics(args.domain, window)
+                    z["mapper"] = mapper.infer(imaginer.encoder.encode_clips([mframes])[0])
+                rows.append({"expert": e, "start": int(s),
+                             **{k: score(rz, v, task, args.episodes) for k, v in z.items()}})
+                print(task, json.dumps(rows[-1]))
         summary = {"expert_return": expert.mean, "windows": rows, "methods": {}}
         for method in args.methods:
             ref = float(np.mean([r[f"projected_expert/{method}"] for r in rows]))
@@ -114,16 +120,25 @@ def main() -> None:
         results[task] = summary
     fb_steps = rz.model.provenance.get("steps")
     out = {"domain": args.domain, "methods": args.methods, "episodes": args.episodes, "clips": args.clips,
-           "expert_seed": args.seed, "fb_steps": fb_steps, "seconds": round(time.perf_counter() - t0, 1),
+           "experts": args.experts, "expert_seeds": list(range(args.seed, args.seed + args.experts)),
+           "video_model": str(args.video_model or "committed"), "fb_steps": fb_steps,
+           "seconds": round(time.perf_counter() - t0, 1),
            "results": results}
+    # a video model other than the committed one gets its own files, named after its run folder
+    tag = "" if args.video_model is None else "_" + (
+        args.video_model.parent.name if args.video_model.name == "model" else args.video_model.name)
+    stem = f"imagine_chain_{args.domain}{tag}"
     RESULTS.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.json", json.dumps(out, indent=2))
+    atomic_write_text(RESULTS / f"{stem}.json", json.dumps(out, indent=2))
+    command = (f"python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} "
+               f"--experts {args.experts} --clips {args.clips} --episodes {args.episodes} "
+               f"--methods {' '.join(args.methods)}" + (f" --video-model {args.video_model}" if tag else ""))
+    video = "the committed video model" if not tag else f"the video model in {args.video_model}"
     lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
-             f"`python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} --clips "
-             f"{args.clips} --episodes {args.episodes} --methods {' '.join(args.methods)}`: mean return over "
-             f"{args.clips} windows x {args.episodes} rollouts with the committed FB model ({fb_steps} gradient steps) "
-             "and its latent mapper; the projections are imitated with each method (`method`), the mapper and a "
-             "random z need no imitation. fraction = column / that method's projected expert clip.", "",
+             f"`{command}`: mean return over {args.experts} expert episodes x {args.clips} windows x "
+             f"{args.episodes} rollouts with {video}, the committed FB model ({fb_steps} gradient steps) and its "
+             "latent mapper; the projections are imitated with each method (`method`), the mapper and a random z "
+             "need no imitation. fraction = column / that method's projected expert clip.", "",
              "| task | method | expert | projected expert | imagined | fraction | mapper | fraction | random z | "
              "fraction |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -134,11 +149,11 @@ def main() -> None:
                 cells += ([f"{m[k]['mean_return']:.1f}", f"{m[k]['fraction_of_projected_expert']:.2f}"] if k in m
                           else ["-", "-"])
             lines.append(f"| {task} | " + " | ".join(cells) + " |")
-    png = frame_strip(pictures[0], RESULTS / f"imagine_chain_{args.domain}.png", every=4, rows=pictures)
-    lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), first window, every 4th frame, imitated "
-              f"with the {args.methods[0].replace('_', ' ')}: the expert clip, its projection, the imagined clip, its "
-              "projection."]
-    atomic_write_text(RESULTS / f"imagine_chain_{args.domain}.md", "\n".join(lines) + "\n")
+    png = frame_strip(pictures[0], RESULTS / f"{stem}.png", every=4, rows=pictures)
+    lines += ["", f"![chain]({png.name}) per task ({', '.join(args.tasks)}), the first expert's first window, every "
+              f"4th frame, imitated with the {args.methods[0].replace('_', ' ')}: the expert clip, its projection, "
+              "the imagined clip, its projection."]
+    atomic_write_text(RESULTS / f"{stem}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

@@ -432,6 +432,8 @@ def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_mod
     assert list(result.timings)[:2] == ["imagine_s", "load_video_s"]
     assert result.projection.states.shape == (32, 24)
     assert result.policy.act(result.projection.states[0]).shape == (6,)
+    # imagined clips are imitated in closed form unless asked otherwise (rlzero.imitate says why)
+    np.testing.assert_allclose(result.z, rz.model.imitation_inference(result.projection.states), rtol=1e-6)
     with pytest.raises(ArtefactError, match="no text tower"):
         rz.from_prompt("walk like a human")
 

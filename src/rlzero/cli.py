@@ -12,7 +12,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import typer  # noqa: E402
 
 from .envs import DOMAINS  # noqa: E402
-from .imitate import DEFAULT_METHOD  # noqa: E402
+from .imitate import DEFAULT_METHOD, IMAGINED_METHOD  # noqa: E402
 
 app = typer.Typer(
     help="Zero-shot policies from language or video: imagine -> project -> imitate on a Forward-Backward model.",
@@ -341,8 +341,8 @@ def prompt(
     video: Path = typer.Option(None, help="a reference video as the prompt instead of text (works offline)"),
     out: Path = typer.Option(Path("outputs/prompt"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option(DEFAULT_METHOD, help="discriminator (Theorem 1; why it is the default: "
-                               "rlzero.imitate) or closed_form (the paper's)"),
+    method: str = typer.Option(IMAGINED_METHOD, help="closed_form (the paper's; why it is the default for "
+                               "imagined clips: rlzero.imitate) or discriminator (Theorem 1)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
     seed: int = typer.Option(0),

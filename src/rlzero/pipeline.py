@@ -26,7 +26,7 @@ from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
-from .imitate import DEFAULT_METHOD, Policy, infer_z
+from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, infer_z
 from .project import (
     Projection,
     ProjectionIndex,
@@ -124,8 +124,9 @@ class RLZero:
                 raise ArtefactError(str(exc)) from exc
         return self._imaginer
 
-    def from_prompt(self, prompt: str, *, method: str = DEFAULT_METHOD) -> Result:
-        """Imagine a clip of ``prompt`` (kept as ``Result.imagined``), then :meth:`from_video` on it.
+    def from_prompt(self, prompt: str, *, method: str = IMAGINED_METHOD) -> Result:
+        """Imagine a clip of ``prompt`` (kept as ``Result.imagined``), then :meth:`from_video` on it,
+        imitated in closed form by default (why: :mod:`rlzero.imitate`).
 
         Needs a video model trained on a video-language encoder's embeddings; the committed ones use
         EfficientNet-Lite0, which has no text tower, and the error says what to pass instead.
@@ -138,7 +139,7 @@ class RLZero:
             raise ArtefactError(str(exc)) from exc
         return self._from_imagined(frames, time.perf_counter() - start, method)
 
-    def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD) -> Result:
+    def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = IMAGINED_METHOD) -> Result:
         """A reference video as the prompt: embed it, imagine the domain's version, project and imitate that."""
         imaginer = self.imaginer()
         start = time.perf_counter()

@@ -9,6 +9,14 @@ the models' own rollouts (imitation.md), it is as good or better on 10 of 14 tas
 walk and cheetah's two backward tasks, and wins cheetah walk 2.12 to 0.03 of the demonstration. It costs
 about 0.7 s of classifier training per request. The paper's closed form stays one argument away:
 ``method="closed_form"``.
+
+Imagined clips are the exception, and default to the closed form (``IMAGINED_METHOD``). On held-out
+walker expert clips (benchmarks/results/imagine_chain_walker.md, 2 episodes x 6 windows), the clip
+the video model imagines earns 497 / 238 on stand / walk imitated in closed form, 413 / 99 with the
+discriminator, although the discriminator does better on the expert clips themselves (646 / 360 against
+500 / 299). An imagined clip is a blur of the poses its embedding allows, so its projection is a spread
+of near misses: the mean of B averages them, while a classifier trained to separate those 32 states
+from the data weights a few of them.
 """
 
 from __future__ import annotations
@@ -22,6 +30,7 @@ from ..evaluate.rollout import Rollouts, rollout
 
 METHODS = ("closed_form", "discriminator")
 DEFAULT_METHOD = "discriminator"
+IMAGINED_METHOD = "closed_form"
 
 
 def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
