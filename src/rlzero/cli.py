@@ -11,6 +11,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import typer  # noqa: E402
 
+from .cli_common import fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD  # noqa: E402
 
@@ -21,14 +22,9 @@ app = typer.Typer(
 )
 
 
-def _fail(message: str) -> None:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    raise typer.Exit(2)
-
-
 def _check_domain(domain: str) -> str:
     if domain not in DOMAINS:
-        _fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     return domain
 
 
@@ -56,20 +52,20 @@ def collect(
 
     _check_domain(domain)
     if steps <= 0:
-        _fail(f"--steps must be positive, got {steps}")
+        fail(f"--steps must be positive, got {steps}")
     try:
         explorer_task(explorer, domain)
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     settings = config_class(explorer)
     if overrides and settings is None:
-        _fail(f"--set configures the rnd and task:<task> explorers; {explorer} has no settings")
+        fail(f"--set configures the rnd and task:<task> explorers; {explorer} has no settings")
     config = settings(**_parse_overrides(overrides, settings)) if settings else None
     torch.set_num_threads(1)  # small nets: one thread each, so two collections can share two cores
     try:
         ds = run(domain, explorer, steps, out, seed=seed, config=config, progress=not quiet)
     except (DatasetError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"{out}: {ds.num_steps} {domain} transitions in {ds.num_episodes} episodes")
 
 
@@ -87,7 +83,7 @@ def render(
     try:
         ds = render_dataset(dataset, workers=workers, max_steps=max_steps, progress=not quiet)
     except (DatasetError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"{dataset}: frames for {len(ds.rendered_episodes)} of {ds.num_episodes} episodes")
 
 
@@ -100,7 +96,7 @@ def info(dataset: Path = typer.Argument(..., help="dataset folder")) -> None:
         ds = Dataset.open(dataset)
         ds.load(keys=("state",), verify=True)
     except DatasetError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     m = ds.manifest
     typer.echo(json.dumps({"domain": m.domain, "explorer": m.explorer, "seed": m.seed, "steps": ds.num_steps,
                            "episodes": ds.num_episodes, "rendered_episodes": len(ds.rendered_episodes),
@@ -120,7 +116,7 @@ def export_exorl(
     try:
         paths = run(dataset, out, task=task)
     except (DatasetError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"wrote {len(paths)} episodes to {out}")
 
 
@@ -138,7 +134,7 @@ def import_exorl(
     try:
         ds = run(folder, out, domain=domain)
     except DatasetError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"{out}: {ds.num_steps} transitions in {ds.num_episodes} episodes")
 
 
@@ -179,15 +175,15 @@ def train(
     _check_domain(domain)
     torch.set_num_threads(threads)
     if len({d.resolve() for d in dataset}) < len(dataset):
-        _fail("a --dataset is given twice; each dataset's transitions would count double")
+        fail("a --dataset is given twice; each dataset's transitions would count double")
     datasets: list[Dataset] = []
     for folder in dataset:
         try:
             datasets.append(Dataset.open(folder))
         except DatasetError as exc:
-            _fail(str(exc))
+            fail(str(exc))
         if datasets[-1].domain != domain:
-            _fail(f"{folder} holds {datasets[-1].domain} data, not {domain}; every --dataset must hold {domain} data")
+            fail(f"{folder} holds {datasets[-1].domain} data, not {domain}; every --dataset must hold {domain} data")
     manifest = datasets[0].manifest
     out = out or Path("runs") / f"{domain}-{preset}"
     fields = _parse_overrides(overrides, FBConfig)
@@ -196,7 +192,7 @@ def train(
     try:
         config = make_preset(preset, manifest.state_dim, manifest.action_dim, **fields)
     except (ValueError, TypeError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     keys = ("state", "action", "next_state")
     parts = [d.load(keys=keys) for d in datasets]
     data = parts[0] if len(parts) == 1 else {k: np.concatenate([part[k] for part in parts]) for k in keys}
@@ -206,7 +202,7 @@ def train(
             start_from = FBModel.load(init, expected_domain=domain)
             check_warm_start(config, start_from, domain, config.num_steps if steps is None else steps)
         except (CheckpointError, ValueError) as exc:
-            _fail(str(exc))
+            fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     if start_from is not None:  # the published training curve, continued by this run
         for name in ("log.csv", "eval.csv"):
@@ -236,7 +232,7 @@ def _parse_overrides(items: list[str], config: type) -> dict[str, object]:
     try:
         return parse_overrides(items, config)
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
 
 
 def _publish_run(run: Path, domain: str) -> None:
@@ -251,7 +247,7 @@ def _publish_run(run: Path, domain: str) -> None:
     target = bfm_dir(domain)
     model, step = export_checkpoint(run, target)
     if model.domain != domain:
-        _fail(f"{run} trained a {model.domain} model, not {domain}")
+        fail(f"{run} trained a {model.domain} model, not {domain}")
     shutil.copy(run / INFERENCE_FILE, target / INFERENCE_FILE)
     for name in ("log.csv", "eval.csv"):  # rows past the checkpoint describe steps the model does not hold
         if (run / name).exists():
@@ -270,7 +266,7 @@ def publish_model(
     try:
         _publish_run(run, domain)
     except FileNotFoundError as exc:
-        _fail(str(exc))
+        fail(str(exc))
 
 
 @app.command("eval")
@@ -294,17 +290,17 @@ def evaluate(
 
     _check_domain(domain)
     if task not in get_domain(domain).spec.tasks:
-        _fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
+        fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     if episodes <= 0:
-        _fail(f"--episodes must be positive, got {episodes}")
+        fail(f"--episodes must be positive, got {episodes}")
     folder = model or bfm_dir(domain)
     if model is None and not (folder / "config.json").exists():
-        _fail(missing_bfm_message(domain))
+        fail(missing_bfm_message(domain))
     try:
         fb = FBModel.load(folder, expected_domain=domain)
         inference = InferenceData.load(folder / INFERENCE_FILE if model is None else _inference_beside(folder))
     except CheckpointError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     start = time.perf_counter()
     result = zero_shot(fb, inference, task, episodes=episodes, seed=seed, center=center)
     summary = {"domain": domain, "task": task, "episodes": episodes, "centred_rewards": center,
@@ -351,13 +347,13 @@ def prompt(
     """Prompt -> imagine -> project -> imitate -> rollout: a policy from text (or a video prompt), no training."""
     if video is not None:
         if text:
-            _fail("give either a text PROMPT or --video, not both")
+            fail("give either a text PROMPT or --video, not both")
         _request(lambda rz: rz.from_video_prompt(video, method=method), f"imagining from {video.name}",
                  domain=domain, out=out, task=task, method=method, model=model, index_dataset=index_dataset,
                  seed=seed, as_json=as_json)
         return
     if not text or not text.strip():
-        _fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
+        fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
     _request(lambda rz: rz.from_prompt(text, method=method), "imagining, projecting and imitating", domain=domain,
              out=out, task=task, method=method, model=model, index_dataset=index_dataset, seed=seed, as_json=as_json)
 
@@ -377,9 +373,9 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
 
     _check_domain(domain)
     if task is not None and task not in get_domain(domain).spec.tasks:
-        _fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
+        fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     if method not in METHODS:
-        _fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+        fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     console = Console(stderr=True)
     try:
         with console.status(f"loading the {domain} model and frame index"):
@@ -387,7 +383,7 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
         with console.status(stage):
             result = make(rz)
     except (ArtefactError, EmbeddingError, VideoError, CheckpointError, ImagineError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     with console.status(f"rolling out pi_z{f' on {task}' if task else ''} and writing {out}"):
         summary = write_outputs(result, out, task=task, seed=seed)
     for warning in summary["warnings"]:
@@ -412,7 +408,7 @@ def publish_index(
         target = out or index_dir(Dataset.open(dataset).domain)
         run(dataset, target, episodes=episodes, select=select)
     except (DatasetError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"published {target}")
 
 

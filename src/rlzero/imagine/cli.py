@@ -9,14 +9,10 @@ from pathlib import Path
 
 import typer
 
+from ..cli_common import fail
 from ..configs import parse_overrides
 
 DEFAULT_ENCODER = "efficientnet-lite0"
-
-
-def _fail(message: str) -> None:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    raise typer.Exit(2)
 
 
 def _overrides(items: list[str], config: type) -> dict[str, object]:
@@ -24,7 +20,7 @@ def _overrides(items: list[str], config: type) -> dict[str, object]:
     try:
         return parse_overrides(items, config, exclude=("embed_dim",))
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
 
 
 def _clip_encoder(name: str, model: str | None):
@@ -79,7 +75,7 @@ def train_imagine(
         train(cfg, ds, enc, run, holdout=holdout, episodes=episodes, seed=seed, steps=steps, max_minutes=max_minutes,
               checkpoint_every=checkpoint_every, progress=not quiet)
     except (DatasetError, EncoderError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"{run / 'model'}: trained; curves in {run / 'log.csv'} and {run / 'eval.csv'}")
     if publish:
         _publish(run, ds.domain)
@@ -108,14 +104,14 @@ def imagine(
     from .model import ImagineError
 
     if domain not in DOMAINS:
-        _fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if (prompt is None) == (video is None):
-        _fail("give either a text PROMPT or --video REF.mp4")
+        fail("give either a text PROMPT or --video REF.mp4")
     try:
         imaginer = Imaginer.load(domain, model_dir=model_dir, encoder_model=encoder_model)
         frames = imaginer.from_text(prompt, steps) if video is None else imaginer.from_video(video, steps)
     except (ImagineError, EncoderError, VideoError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     out = out or Path("outputs/imagine") / (_slug(prompt) if video is None else video.stem)
     out.mkdir(parents=True, exist_ok=True)
     write_video(out / "imagined.mp4", frames, fps=10)
@@ -154,7 +150,7 @@ def train_mapper(
     torch.set_num_threads(1)
     folder = bfm or bfm_dir(domain)
     if not (folder / "config.json").exists():
-        _fail(missing_bfm_message(domain) if bfm is None else f"{folder} holds no FB model")
+        fail(missing_bfm_message(domain) if bfm is None else f"{folder} holds no FB model")
     run = out or Path("runs") / f"{domain}-mapper"
     try:
         fb = FBModel.load(folder, expected_domain=domain)
@@ -166,7 +162,7 @@ def train_mapper(
                             domain=domain, encoder_spec=enc.spec, bfm=bfm_fingerprint(fb), seed=seed,
                             progress=not quiet)
     except (CheckpointError, EncoderError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     mapper.save(run / "model")
     atomic_write_text(run / "stats.json", json.dumps(stats, indent=2))
     typer.echo(json.dumps(stats))

@@ -8,13 +8,10 @@ from pathlib import Path
 
 import typer
 
+from ..cli_common import fail
+
 DEFAULT_ENCODER = "pixels"
 DEFAULT_KIND = "ivf"
-
-
-def _fail(message: str) -> None:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    raise typer.Exit(2)
 
 
 def _encoder(name: str, model: str | None, mirror: bool = False):
@@ -23,11 +20,11 @@ def _encoder(name: str, model: str | None, mirror: bool = False):
     config: dict = {}
     if model is not None:
         if name != "siglip":
-            _fail("--model applies to --encoder siglip only")
+            fail("--model applies to --encoder siglip only")
         config["model"] = model
     if mirror:
         if name != "pose":
-            _fail("--mirror applies to --encoder pose only")
+            fail("--mirror applies to --encoder pose only")
         config["mirror"] = True
     return make_encoder(name, **config)
 
@@ -56,7 +53,7 @@ def index(
         path = build_index(ds, enc, k=k, stack=stack, kind=kind, max_steps=max_steps, progress=not quiet,
                            rebuild=rebuild)
     except (DatasetError, EncoderError, EmbeddingError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(f"{path} ({time.perf_counter() - t:.1f} s)")
 
 
@@ -87,7 +84,7 @@ def project(
     try:
         ds = Dataset.open(dataset)
         if ds.domain != domain:
-            _fail(f"{dataset} holds {ds.domain} data, not {domain}")
+            fail(f"{dataset} holds {ds.domain} data, not {domain}")
         enc = _encoder(encoder, model, mirror)
         idx = ProjectionIndex.load(ds, enc, k=k, stack=stack, kind=kind)
         frames = load_video(video)
@@ -95,7 +92,7 @@ def project(
         proj = project_video(frames, idx, encoder=enc)
         seconds = time.perf_counter() - t
     except (DatasetError, EncoderError, EmbeddingError, VideoError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / "projection.npz", states=proj.states, physics=proj.physics, indices=proj.indices,
              similarities=proj.similarities, valid=proj.valid)

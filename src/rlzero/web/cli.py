@@ -6,10 +6,7 @@ from pathlib import Path
 
 import typer
 
-
-def _fail(message: str) -> None:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    raise typer.Exit(2)
+from ..cli_common import fail
 
 
 def serve(
@@ -38,20 +35,20 @@ def serve(
 
     for d in domains:
         if d not in DOMAINS:
-            _fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
+            fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
         if (why := missing_artefacts(d)) is not None:
-            _fail(why)
+            fail(why)
     served = tuple(dict.fromkeys(domains)) or tuple(d for d in DOMAINS if missing_artefacts(d) is None)
     if not served:
-        _fail("no domain has its artefacts yet; " + missing_artefacts("walker"))
+        fail("no domain has its artefacts yet; " + missing_artefacts("walker"))
     if max_upload_mb <= 0 or max_frames <= 0:
-        _fail("--max-upload-mb and --max-frames must be positive")
+        fail("--max-upload-mb and --max-frames must be positive")
     if keep_outputs < 0:
-        _fail("--keep-outputs must be 0 (keep all) or positive")
+        fail("--keep-outputs must be 0 (keep all) or positive")
     if index_kind not in INDEX_KINDS:
-        _fail(f"unknown --index-kind {index_kind!r}; choose one of: {', '.join(INDEX_KINDS)}")
+        fail(f"unknown --index-kind {index_kind!r}; choose one of: {', '.join(INDEX_KINDS)}")
     if index_dataset is not None and len(served) != 1:
-        _fail("--index-dataset serves one domain; name it with --domain")
+        fail("--index-dataset serves one domain; name it with --domain")
     if host not in ("127.0.0.1", "localhost", "::1"):
         typer.secho(f"warning: --host {host} lets other machines use this page and upload to it",
                     fg=typer.colors.YELLOW, err=True)
