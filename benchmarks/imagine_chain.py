@@ -48,6 +48,7 @@ from rlzero.imitate import DEFAULT_METHOD, METHODS  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
+SEED = 777
 
 
 def score(rz: RLZero, z: np.ndarray, task: str, episodes: int) -> float:
@@ -61,7 +62,7 @@ def main() -> None:
     parser.add_argument("--experts", type=int, default=2, help="expert episodes per task")
     parser.add_argument("--clips", type=int, default=6, help="windows of each expert episode")
     parser.add_argument("--episodes", type=int, default=5, help="rollouts per z")
-    parser.add_argument("--seed", type=int, default=777, help="the first expert episode's seed")
+    parser.add_argument("--seed", type=int, default=SEED, help="the first expert episode's seed")
     others = sorted(set(METHODS) - {DEFAULT_METHOD})
     parser.add_argument("--methods", nargs="+", choices=METHODS, default=[DEFAULT_METHOD, *others],
                         help="how projected states are imitated; each gets its own rows, the first its picture")
@@ -124,15 +125,17 @@ def main() -> None:
            "video_model": str(args.video_model or "committed"), "fb_steps": fb_steps,
            "seconds": round(time.perf_counter() - t0, 1),
            "results": results}
-    # a video model other than the committed one gets its own files, named after its run folder
+    # a video model other than the committed one gets its own files, named after its run folder, and so do
+    # other expert episodes
     tag = "" if args.video_model is None else "_" + (
         args.video_model.parent.name if args.video_model.name == "model" else args.video_model.name)
-    stem = f"imagine_chain_{args.domain}{tag}"
+    stem = f"imagine_chain_{args.domain}{tag}" + (f"_seed{args.seed}" if args.seed != SEED else "")
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(RESULTS / f"{stem}.json", json.dumps(out, indent=2))
     command = (f"python benchmarks/imagine_chain.py --domain {args.domain} --tasks {' '.join(args.tasks)} "
                f"--experts {args.experts} --clips {args.clips} --episodes {args.episodes} "
-               f"--methods {' '.join(args.methods)}" + (f" --video-model {args.video_model}" if tag else ""))
+               f"--methods {' '.join(args.methods)}" + (f" --seed {args.seed}" if args.seed != SEED else "")
+               + (f" --video-model {args.video_model}" if tag else ""))
     video = "the committed video model" if not tag else f"the video model in {args.video_model}"
     lines = [f"# Imagine -> project -> imitate on held-out expert clips ({args.domain})", "",
              f"`{command}`: mean return over {args.experts} expert episodes x {args.clips} windows x "
