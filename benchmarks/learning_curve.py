@@ -5,10 +5,6 @@ Usage: python benchmarks/learning_curve.py [--domain walker]
 Reads artifacts/<domain>/bfm/train_eval.csv (written by `rlzero train --eval-every N`, copied by
 `rlzero publish-model`): every N steps, z inferred from the relabelled sample for each task and pi_z
 rolled out (2 episodes by default). Writes benchmarks/results/learning_curve_<domain>.png and .md.
-
-A run that keeps a Polyak average (``average_momentum``) evaluates it, the published model, under the
-task's name and the online networks as ``<task>_online``; those are drawn dotted, and are blank in
-rows from before the average existed.
 """
 
 from __future__ import annotations
@@ -29,7 +25,6 @@ from rlzero.bfm import FBModel  # noqa: E402
 from rlzero.files import atomic_path, atomic_write_text  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
-ONLINE = "_online"
 
 
 def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
@@ -57,19 +52,13 @@ def main() -> None:
         raise SystemExit(f"{path} is missing: train with --eval-every and publish the run")
     with path.open() as f:
         rows = list(csv.DictReader(f))
-    tasks = [k for k in rows[0] if k != "step" and not k.endswith(ONLINE)]
-    online = [t for t in tasks if t + ONLINE in rows[0]]
-    steps = np.array([int(r["step"]) for r in rows])
+    tasks = [k for k in rows[0] if k != "step"]
+    steps = [int(r["step"]) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))
     for task in tasks:
         values = np.array([float(r[task]) for r in rows])
         (line,) = ax.plot(steps, values, marker="o", linestyle="none", alpha=0.35)
         ax.plot(steps, trailing_mean(values, args.window), color=line.get_color(), label=task)
-        if task in online:
-            logged = np.array([r[task + ONLINE] != "" for r in rows])
-            values = np.array([float(r[task + ONLINE]) for r in rows if r[task + ONLINE] != ""])
-            ax.plot(steps[logged], trailing_mean(values, args.window), color=line.get_color(), linestyle=":",
-                    label=f"{task} (online)")
     switches = data_switches(args.domain)
     for i, step in enumerate(switches):
         ax.axvline(step, color="grey", linestyle="--", linewidth=1, label="warm start / new data" if i == 0 else None)
@@ -82,19 +71,12 @@ def main() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     with atomic_path(RESULTS / f"learning_curve_{args.domain}.png") as tmp:
         fig.savefig(tmp, dpi=100)
-    lines = [f"# Learning curve, {args.domain}", "",
-             f"`python benchmarks/learning_curve.py --domain {args.domain}`", ""]
+    lines = [f"# Learning curve, {args.domain}", "", f"`python benchmarks/learning_curve.py --domain {args.domain}`", ""]
     if switches:
         lines += [f"The training record starts a new stretch (warm start or other data) at step(s) "
                   f"{', '.join(map(str, switches))}; see the model's config.json.", ""]
-    if online:
-        first = next(int(r["step"]) for r in rows if r[online[0] + ONLINE] != "")
-        lines += [f"From step {first} the evaluated (and published) model is a Polyak average of the online "
-                  f"networks; `{ONLINE[1:]}` columns are the online networks, evaluated alongside.", ""]
-    columns = tasks + [t + ONLINE for t in online]
-    lines += ["| step | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
-    lines += [f"| {s} | " + " | ".join(f"{float(r[c]):.1f}" if r[c] != "" else "" for c in columns) + " |"
-              for s, r in zip(steps, rows)]
+    lines += ["| step | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
+    lines += [f"| {s} | " + " | ".join(f"{float(r[t]):.1f}" for t in tasks) + " |" for s, r in zip(steps, rows)]
     atomic_write_text(RESULTS / f"learning_curve_{args.domain}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
