@@ -262,48 +262,6 @@ def test_agent_update_moves_online_and_target(bf16):
         torch.testing.assert_close(t1, 0.99 * t0 + 0.01 * p)
 
 
-def test_polyak_average_is_published_and_online_networks_train_unchanged():
-    """The average follows ``avg <- m avg + (1 - m) online`` and is what ``to_model`` gives; the online
-    networks take exactly the steps they take without it."""
-    batches = [{k: torch.as_tensor(v[i * 32:(i + 1) * 32]) for k, v in vars(random_transitions()).items()}
-               for i in range(3)]
-    plain, averaged = FBAgent(tiny_config(), seed=0), FBAgent(tiny_config(average_momentum=0.5), seed=0)
-    expected = [p.detach().clone() for p in averaged.model.parameters()]
-    for batch in batches:
-        plain.update(batch)
-        averaged.update(batch)
-        expected = [0.5 * e + 0.5 * p.detach() for e, p in zip(expected, averaged.model.parameters())]
-    for a, b in zip(plain.model.parameters(), averaged.model.parameters()):
-        torch.testing.assert_close(a, b, rtol=0, atol=0)
-    for e, p in zip(expected, averaged.to_model().parameters()):
-        torch.testing.assert_close(p, e)
-    online = averaged.to_model(online=True)
-    for a, b in zip(online.parameters(), averaged.model.parameters()):
-        torch.testing.assert_close(a, b, rtol=0, atol=0)
-    assert not torch.equal(online.actor.trunk[2].weight, averaged.to_model().actor.trunk[2].weight)
-
-
-def test_average_survives_a_resume_and_can_be_switched_on_at_one(tmp_path):
-    data = random_transitions()
-    kw = dict(domain="toy", checkpoint_every=5, progress=False)
-    cfg = tiny_config(average_momentum=0.9)
-    straight = train(cfg, data, tmp_path / "a", steps=10, **kw)
-    train(cfg, data, tmp_path / "b", steps=5, **kw)
-    resumed = train(cfg, data, tmp_path / "b", steps=10, **kw)
-    for (k, x), y in zip(straight.state_dict().items(), resumed.state_dict().values()):
-        torch.testing.assert_close(x, y, rtol=0, atol=0, msg=k)
-    exported, _ = export_checkpoint(tmp_path / "b", tmp_path / "exported")
-    for x, y in zip(resumed.parameters(), exported.parameters()):
-        torch.testing.assert_close(x, y, rtol=0, atol=0)
-
-    train(tiny_config(), data, tmp_path / "c", steps=5, **kw)  # no average yet
-    at_5, _ = export_checkpoint(tmp_path / "c", tmp_path / "c-at-5")
-    switched = train(cfg, data, tmp_path / "c", steps=6, **kw)  # the average starts from step 5's networks
-    plain_6 = train(tiny_config(), data, tmp_path / "plain", steps=6, **kw)
-    for x, a, b in zip(switched.parameters(), at_5.parameters(), plain_6.parameters()):
-        torch.testing.assert_close(x, 0.9 * a + 0.1 * b)
-
-
 def test_actor_q_through_frozen_f_only_reaches_the_actor():
     """The actor's Q is built through F under ``frozen``: F gets no gradient, the actor does."""
     cfg = tiny_config()

@@ -4,7 +4,6 @@ One gradient step is one backward pass. The actor's Q is built through F with F'
 (``requires_grad`` off while that part of the graph is recorded), so the summed loss sends FB gradients
 only to F and B and actor gradients only to the actor; a single Adam with two parameter groups then
 steps everything. The (s, z) embedding of F is computed once and shared by the FB loss and the actor's Q.
-With ``average_momentum`` set, a Polyak average of the online parameters is what ``to_model`` returns.
 """
 
 from __future__ import annotations
@@ -115,20 +114,12 @@ class FBAgent:
         )
         self.generator = torch.Generator().manual_seed(seed + 1)
         self._mask = offdiag_mask(cfg.batch_size)
-        self.averaged: list[torch.Tensor] = []
-        self.restart_average()
-
-    def restart_average(self) -> None:
-        """Start the Polyak average (if any) from the online parameters as they are now."""
-        if self.cfg.average_momentum > 0:
-            self.averaged = [p.detach().clone() for p in self.model.parameters()]
 
     def load_model(self, model: FBModel) -> None:
         """Take a trained model's networks and normaliser; the targets restart as copies of them."""
         self.model.load_state_dict(model.state_dict())
         self.target_forward.load_state_dict(self.model.forward_map.state_dict())
         self.target_backward.load_state_dict(self.model.backward_map.state_dict())
-        self.restart_average()
 
     def fit_normalizer(self, states: torch.Tensor) -> None:
         self.model.obs_normalizer.fit(states)
@@ -181,46 +172,29 @@ class FBAgent:
         self.optimizer.step()
         soft_update(self.target_forward, model.forward_map, cfg.target_momentum)
         soft_update(self.target_backward, model.backward_map, cfg.target_momentum)
-        if self.averaged:
-            with torch.no_grad():
-                torch._foreach_lerp_(self.averaged, list(model.parameters()), 1.0 - cfg.average_momentum)
         values = torch.stack(
             [loss_fb, fb_off, fb_diag, loss_ortho, ortho_off, ortho_diag, loss_actor, q.mean(), target_m.mean()]
         )
         return dict(zip(self.METRICS, values.detach().tolist()))
 
-    def to_model(self, online: bool = False) -> FBModel:
-        """A detached copy in eval mode, safe to use while training continues: the Polyak average when
-        there is one (unless ``online``), else the online networks."""
+    def to_model(self) -> FBModel:
+        """A detached copy of the online networks in eval mode, safe to use while training continues."""
         model = copy.deepcopy(self.model).eval()
         model.requires_grad_(False)
-        if self.averaged and not online:
-            with torch.no_grad():
-                torch._foreach_copy_(list(model.parameters()), self.averaged)
         return model
 
     def state_dict(self) -> dict:
-        state = {
+        return {
             "model": self.model.state_dict(),
             "target_forward": self.target_forward.state_dict(),
             "target_backward": self.target_backward.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "generator": self.generator.get_state(),
         }
-        if self.averaged:
-            state["averaged"] = self.averaged
-        return state
 
     def load_state_dict(self, state: dict) -> None:
-        """Restore a checkpoint; one written without an average (or before averaging was switched on)
-        restarts the average from its online networks."""
         self.model.load_state_dict(state["model"])
         self.target_forward.load_state_dict(state["target_forward"])
         self.target_backward.load_state_dict(state["target_backward"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.generator.set_state(state["generator"])
-        saved = state.get("averaged")
-        if self.cfg.average_momentum > 0 and saved is not None and len(saved) == len(self.averaged):
-            self.averaged = [t.clone() for t in saved]
-        else:
-            self.restart_average()

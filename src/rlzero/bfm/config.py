@@ -53,7 +53,6 @@ class FBConfig(Config):
     fb_pessimism: float = 0.0
     actor_pessimism: float = 0.5
     obs_norm: bool = False
-    average_momentum: float = 0.0
 
     def __post_init__(self) -> None:
         if self.obs_dim <= 0 or self.action_dim <= 0 or self.z_dim <= 0:
@@ -68,8 +67,6 @@ class FBConfig(Config):
             raise ValueError("z_from_b_ratio must lie in [0, 1]")
         if not 0.0 <= self.target_momentum <= 1.0:
             raise ValueError("target_momentum must lie in [0, 1]")
-        if not 0.0 <= self.average_momentum < 1.0:
-            raise ValueError("average_momentum must lie in [0, 1) (0: publish the online networks)")
 
 
 PRESETS: dict[str, dict[str, Any]] = {

@@ -2,8 +2,7 @@
 
 Resuming is exact: the checkpoint holds networks, targets, Adam state, both RNG states and the step,
 and log/eval rows written after the last checkpoint (by a run that was killed) are dropped on resume,
-so the CSV files read as one uninterrupted run. ``average_momentum`` is the one config field a resume may
-change, since it only decides which networks are published; the average then starts at the resume.
+so the CSV files read as one uninterrupted run.
 
 A run can also start from a published inference model (``init``) when its checkpoint is gone, e.g. on a
 fresh machine where only the committed model survives. That is a warm start, not a resume: networks and
@@ -133,7 +132,7 @@ def _config_diff(saved: dict, now: FBConfig, ignore: tuple[str, ...] = ()) -> di
 
 def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain: str) -> tuple[int, list[dict]]:
     state = torch.load(path, weights_only=True)
-    diff = _config_diff(json.loads(state["config"]), agent.cfg, ignore=("average_momentum",))
+    diff = _config_diff(json.loads(state["config"]), agent.cfg)
     if diff:
         raise ValueError(f"{path}: checkpoint was trained with a different config (saved, now): {diff}")
     if state["domain"] != domain:
@@ -177,8 +176,7 @@ def train(
     """Train (or resume training) an FB agent up to ``steps`` gradient steps; return the final model.
 
     Writes ``log.csv`` (mean losses per ``log_every`` steps), ``eval.csv`` (``eval_fn`` results every
-    ``eval_every`` steps; with a Polyak average, of it and, as ``<column>_online``, of the online networks),
-    ``checkpoint.pt`` (every ``checkpoint_every`` steps and at the end) and the
+    ``eval_every`` steps), ``checkpoint.pt`` (every ``checkpoint_every`` steps and at the end) and the
     inference model in ``model/``. Rerunning with the same arguments after a crash continues from the
     last checkpoint; rerunning a finished run only rewrites ``model/``. ``datasets`` describes the data
     (see :meth:`rlzero.data.Dataset.describe`); the model's ``provenance`` (``training`` in config.json)
@@ -236,10 +234,7 @@ def train(
             bar.set_postfix(fb=f"{row['fb_loss']:.3g}", q=f"{row['q']:.3g}")
             sums, count, t_last = {}, 0, now
         if eval_fn is not None and eval_every and (step % eval_every == 0 or step == total):
-            row = {"step": step, **eval_fn(agent.to_model(), step)}
-            if agent.averaged:
-                row.update({f"{k}_online": v for k, v in eval_fn(agent.to_model(online=True), step).items()})
-            _append_csv(out / EVAL_FILE, row)
+            _append_csv(out / EVAL_FILE, {"step": step, **eval_fn(agent.to_model(), step)})
         if step % checkpoint_every == 0 or step == total:
             _save_checkpoint(ckpt, agent, sampler, step, domain, history)
     bar.close()
