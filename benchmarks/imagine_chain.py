@@ -21,7 +21,8 @@ expert's, for the same method, over all windows. One window's imitation either w
 of ~100 or ~700 on walk, for the projected expert as for the imagined clip), so three windows of one
 episode left the walk fraction anywhere between 0.2 and 0.9; the defaults take twelve. Writes
 benchmarks/results/imagine_chain_<domain>.json, .md and .png (expert clip, its projection, the imagined
-clip, its projection).
+clip, its projection), with ``_<run folder>`` and ``_seed<N>`` appended for another video model or other
+expert episodes.
 """
 
 from __future__ import annotations

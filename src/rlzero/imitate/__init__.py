@@ -14,7 +14,8 @@ Imagined clips are the exception, and default to the closed form (``IMAGINED_MET
 walker expert clips (benchmarks/results/imagine_chain_walker.md, 2 episodes x 6 windows), the clip
 the video model imagines earns 497 / 238 on stand / walk imitated in closed form, 413 / 99 with the
 discriminator, although the discriminator does better on the expert clips themselves (646 / 360 against
-500 / 299). An imagined clip is a blur of the poses its embedding allows, so its projection is a spread
+500 / 299); on two other expert episodes (imagine_chain_walker_seed900.md) 331 / 181 against 330 / 77.
+An imagined clip is a blur of the poses its embedding allows, so its projection is a spread
 of near misses: the mean of B averages them, while a classifier trained to separate those 32 states
 from the data weights a few of them.
 """
