@@ -45,7 +45,7 @@ from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  
 from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.imagine.inference import Imaginer, frame_strip, load_mapper  # noqa: E402
 from rlzero.imagine.model import ImagineError  # noqa: E402
-from rlzero.imitate import DEFAULT_METHOD, METHODS  # noqa: E402
+from rlzero.imitate import DEFAULT_METHOD, METHODS, infer_z  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -96,12 +96,17 @@ def main() -> None:
                 emb = imaginer.encoder.encode_clips([frames])[0]
                 imagined = imaginer.model.imagine(emb)
                 z = {"random_z": rz.model.sample_z(1, torch.Generator().manual_seed(int(rng.integers(1 << 30))))[0]}
+                # each clip is projected once; the other methods imitate the same projected states
+                first = e == 0 and s == starts[0]
+                projected = {k: rz.from_video(clip, method=args.methods[0], with_frames=first)
+                             for k, clip in (("projected_expert", frames), ("imagined", imagined))}
+                if first:
+                    pictures += [frames, projected["projected_expert"].projection.retrieved_frames, imagined,
+                                 projected["imagined"].projection.retrieved_frames]
                 for method in args.methods:
-                    from_expert, from_imagined = (rz.from_video(f, method=method) for f in (frames, imagined))
-                    if e == 0 and s == starts[0] and method == args.methods[0]:
-                        pictures += [frames, from_expert.projection.retrieved_frames, imagined,
-                                     from_imagined.projection.retrieved_frames]
-                    z[f"projected_expert/{method}"], z[f"imagined/{method}"] = from_expert.z, from_imagined.z
+                    for k, result in projected.items():
+                        z[f"{k}/{method}"] = result.z if method == args.methods[0] else infer_z(
+                            rz.model, result.projection.states, method, rz.dataset_states)
                 if mapper is not None:
                     window = physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample]
                     mframes = render_physics(args.domain, window)
