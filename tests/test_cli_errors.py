@@ -30,7 +30,7 @@ def no_artefacts(tmp_path, monkeypatch):
 
 @pytest.fixture
 def model_only(tmp_path, monkeypatch):
-    """Artefacts with the walker FB model but no frame index."""
+    """Artefacts with the walker FB model but no grounding set."""
     (tmp_path / "walker").mkdir()
     os.symlink(REPO_ARTIFACTS / "walker" / "bfm", tmp_path / "walker" / "bfm")
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
@@ -51,10 +51,10 @@ def test_missing_model_names_the_commands_that_make_it(no_artefacts, command):
 
 
 @pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
-def test_missing_index_names_the_command_that_makes_it(model_only, command):
+def test_missing_grounding_names_the_command_that_makes_it(model_only, command):
     err = _run(*command, "--domain", "walker")
-    assert f"no frame index for walker at {model_only / 'walker' / 'index'}" in err
-    assert "`rlzero publish-index --dataset data/walker-rnd" in err
+    assert f"no grounding set or state encoder for walker under {model_only / 'walker'}" in err
+    assert "`rlzero ground --domain walker --publish`" in err
 
 
 def test_serve_with_no_domain_ready_says_what_to_make(no_artefacts):

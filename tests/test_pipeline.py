@@ -38,6 +38,9 @@ def artefacts(tmp_path_factory):
 
     frames = Dataset.open(root / "data").frames(1200, 1232)
     write_video(root / "clip.mp4", frames, fps=10, upscale=1)
+    r = _cli("ground", "--domain", "walker", "--episodes", "2", "--segments", "2", "--steps", "20", "--run",
+             str(root / "ground"), "--publish", env={"RLZERO_ARTIFACTS": str(root)})
+    assert r.returncode == 0, r.stderr
     return root
 
 
@@ -87,6 +90,18 @@ def test_imitate_command_writes_every_output(artefacts, tmp_path):
     assert "imagined.mp4" not in summary["outputs"]  # written for prompts only
     assert 0 <= summary["return"] <= 1000
     assert summary["distinct_states"] == len(set(summary["dataset_indices"]))
+    assert "state-cnn" in summary["projected_onto"]  # the default: the grounding set, no frames needed
+    assert summary["imitation"]["method"] == "discriminator"
+
+
+def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
+    rz = RLZero.load("walker")
+    result = rz.from_video(artefacts / "clip.mp4", method="search")
+    scores = result.imitation["scores"]
+    assert "closed form" in scores and any(k.startswith("retrieved z") for k in scores)
+    assert result.imitation["chosen"] == min(scores, key=scores.get)
+    assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
 def test_a_collapsed_projection_is_flagged():

@@ -58,3 +58,20 @@ def missing_mapper_message(domain: str) -> str:
         f"no latent mapper for {domain} at {imagine_dir(domain) / 'mapper'}; train one with "
         f"`rlzero train-mapper --domain {domain} --encoder efficientnet-lite0 --publish`"
     )
+
+
+def grounding_dir(domain: str) -> Path:
+    """The committed grounding set of ``domain``: states of FB rollouts that videos are projected onto."""
+    return artifacts_root() / domain / "grounding"
+
+
+def state_encoder_dir(domain: str) -> Path:
+    """The committed state encoder of ``domain``: a CNN from frame stacks to the state they show."""
+    return artifacts_root() / domain / "state_encoder"
+
+
+def missing_grounding_message(domain: str) -> str:
+    return (
+        f"no grounding set or state encoder for {domain} under {artifacts_root() / domain}; make them with "
+        f"`rlzero ground --domain {domain} --publish` (rollouts of the FB model, then the encoder's training)"
+    )

@@ -321,13 +321,17 @@ def imitate(
     method: str = typer.Option(DEFAULT_METHOD, help="discriminator (Theorem 1; why it is the default: "
                                "rlzero.imitate) or closed_form (the paper's)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
-    index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
+    index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
+                                       "grounding set"),
+    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set) "
+                                "or a frame encoder of the frame index: pixels, efficientnet-lite0, siglip, pose"),
     seed: int = typer.Option(0),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
     """Video -> project -> imitate -> rollout: a policy from a video, no training (skips imagine)."""
     _request(lambda rz: rz.from_video(video, method=method), f"projecting {video.name}", domain=domain, out=out,
-             task=task, method=method, model=model, index_dataset=index_dataset, seed=seed, as_json=as_json)
+             task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
+             as_json=as_json)
 
 
 @app.command()
@@ -340,7 +344,10 @@ def prompt(
     method: str = typer.Option(IMAGINED_METHOD, help="closed_form (the paper's; why it is the default for "
                                "imagined clips: rlzero.imitate) or discriminator (Theorem 1)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
-    index_dataset: Path = typer.Option(None, help="indexed dataset (default: artifacts/<domain>/index)"),
+    index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
+                                       "grounding set"),
+    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set) "
+                                "or a frame encoder of the frame index: pixels, efficientnet-lite0, siglip, pose"),
     seed: int = typer.Option(0),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
@@ -350,21 +357,23 @@ def prompt(
             fail("give either a text PROMPT or --video, not both")
         _request(lambda rz: rz.from_video_prompt(video, method=method), f"imagining from {video.name}",
                  domain=domain, out=out, task=task, method=method, model=model, index_dataset=index_dataset,
-                 seed=seed, as_json=as_json)
+                 encoder=encoder, seed=seed, as_json=as_json)
         return
     if not text or not text.strip():
         fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
     _request(lambda rz: rz.from_prompt(text, method=method), "imagining, projecting and imitating", domain=domain,
-             out=out, task=task, method=method, model=model, index_dataset=index_dataset, seed=seed, as_json=as_json)
+             out=out, task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
+             as_json=as_json)
 
 
 def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str, model: Path | None,
-             index_dataset: Path | None, seed: int, as_json: bool) -> None:
+             index_dataset: Path | None, encoder: str | None, seed: int, as_json: bool) -> None:
     """What `imitate` and `prompt` share: checks, loading, ``make(rz) -> Result``, rollout and outputs,
     with a spinner on stderr (shown on a terminal only) through the long stages."""
     from rich.console import Console
 
     from .bfm import CheckpointError
+    from .encoders import EncoderError
     from .envs import get_domain
     from .imagine import ImagineError
     from .imitate import METHODS
@@ -378,11 +387,11 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
         fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     console = Console(stderr=True)
     try:
-        with console.status(f"loading the {domain} model and frame index"):
-            rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset)
+        with console.status(f"loading the {domain} model and projection index"):
+            rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset, encoder=encoder)
         with console.status(stage):
             result = make(rz)
-    except (ArtefactError, EmbeddingError, VideoError, CheckpointError, ImagineError) as exc:
+    except (ArtefactError, EmbeddingError, EncoderError, VideoError, CheckpointError, ImagineError) as exc:
         fail(str(exc))
     with console.status(f"rolling out pi_z{f' on {task}' if task else ''} and writing {out}"):
         summary = write_outputs(result, out, task=task, seed=seed)

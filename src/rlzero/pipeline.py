@@ -16,10 +16,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
+from .artifacts import (
+    bfm_dir,
+    grounding_dir,
+    index_dir,
+    missing_bfm_message,
+    missing_grounding_message,
+    missing_index_message,
+    state_encoder_dir,
+)
 from .bfm import FBModel
 from .data import Dataset
-from .encoders import EncoderError, encoder_from_spec
+from .encoders import EncoderError
 from .envs import get_domain
 from .evaluate.video import rollout_frames, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
@@ -27,16 +35,19 @@ from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, infer_z
-from .project import (
-    Projection,
-    ProjectionIndex,
-    load_video,
-    project_video,
-    retrieved_frames,
-    side_by_side,
-)
+from .imitate.search import search_z
+from .project import Projection, ProjectionIndex, load_video, side_by_side
+from .project.grounding import GroundingError
+from .project.projection import FrameIndexProjector
+from .project.state_index import ENCODER_NAME, StateIndex
 
-DEFAULT_ENCODER = "pixels"
+#: The learned state encoder over the grounding set: on held-out clips of every domain it projects
+#: closer to the true states than frame retrieval on the committed frame index
+#: (benchmarks/results/projection_quality.md). ``encoder="pixels"`` etc. select the paper's frame-stack
+#: retrieval, on the committed frame index or any rendered dataset (``index_dataset``).
+DEFAULT_ENCODER = ENCODER_NAME
+Projector = StateIndex | FrameIndexProjector
+GOAL_CANDIDATES = 2  # goal z's of the most often projected states, among the search's candidates
 
 
 class ArtefactError(RuntimeError):
@@ -51,6 +62,8 @@ class Result:
     projection: Projection
     timings: dict[str, float] = field(default_factory=dict)
     imagined: np.ndarray | None = None  # [T, 64, 64, 3] uint8 frames the imagination model made
+    projected_onto: str = ""  # what the projection searched (the grounding set, or a frame index)
+    imitation: dict = field(default_factory=dict)  # the method, and for ``search`` the candidates' scores
 
     @property
     def z(self) -> np.ndarray:
@@ -58,26 +71,44 @@ class Result:
 
 
 class RLZero:
-    """A domain's FB model and frame index, loaded once and reused for every request."""
+    """A domain's FB model and projection index, loaded once and reused for every request."""
 
-    def __init__(self, model: FBModel, index: ProjectionIndex, dataset_states: np.ndarray) -> None:
+    def __init__(self, model: FBModel, projector: Projector, dataset_states: np.ndarray) -> None:
         self.model = model
-        self.index = index
+        self.projector = projector
         self.dataset_states = dataset_states
         self.domain = model.domain
-        # built once: rebuilding per request (EfficientNet, SigLIP load weights) would dominate latency
-        self.encoder = encoder_from_spec(index.spec)
         self._imaginer: Imaginer | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
-             encoder: str = DEFAULT_ENCODER, k: int = 3, kind: str = "chunked") -> RLZero:
+             encoder: str | None = None, k: int = 3, kind: str = "chunked") -> RLZero:
+        """The committed FB model and, by default, the grounding set searched with the state encoder.
+
+        ``encoder`` names a frame encoder (pixels, efficientnet-lite0, siglip, pose) to use the paper's
+        frame-stack retrieval instead, over the committed frame index or the rendered dataset
+        ``index_dataset`` (which implies ``pixels`` when no encoder is named).
+        """
         get_domain(domain)
+        encoder = encoder or ("pixels" if index_dataset else DEFAULT_ENCODER)
         model_dir = Path(model_dir) if model_dir else bfm_dir(domain)
         if not (model_dir / "config.json").exists():
             raise ArtefactError(missing_bfm_message(domain) if model_dir == bfm_dir(domain)
                                 else f"{model_dir} holds no FB model (config.json missing)")
         model = FBModel.load(model_dir, expected_domain=domain)
+        inference = model_dir / INFERENCE_FILE
+        if encoder == ENCODER_NAME:
+            if index_dataset is not None:
+                raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
+                                    f"dataset; name a frame encoder (pixels, efficientnet-lite0) for {index_dataset}")
+            try:
+                projector = StateIndex.load(domain)
+            except (GroundingError, EncoderError) as exc:
+                if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
+                    raise ArtefactError(missing_grounding_message(domain)) from exc
+                raise ArtefactError(str(exc)) from exc
+            states = InferenceData.load(inference).states if inference.exists() else projector.grounding.states
+            return cls(model, projector, states)
         root = Path(index_dataset) if index_dataset else index_dir(domain)
         if not (root / "manifest.json").exists():
             raise ArtefactError(missing_index_message(domain) if root == index_dir(domain)
@@ -87,9 +118,8 @@ class RLZero:
         if ds.domain != domain:
             raise ArtefactError(f"{root} holds {ds.domain} data, not {domain}")
         index = ProjectionIndex.load(ds, encoder, k=k, kind=kind)
-        inference = model_dir / INFERENCE_FILE
         states = InferenceData.load(inference).states if inference.exists() else ds.load(keys=("state",))["state"]
-        return cls(model, index, states)
+        return cls(model, FrameIndexProjector(index), states)
 
     def from_video(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD,
                    with_frames: bool = True) -> Result:
@@ -104,16 +134,31 @@ class RLZero:
         frames = load_video(video) if isinstance(video, (str, Path)) else video
         timings["load_video_s"] = time.perf_counter() - start
         start = time.perf_counter()
-        projection = project_video(frames, self.index, encoder=self.encoder, with_frames=False)
+        projection = self.projector.project(frames, with_frames=False)
         timings["project_s"] = time.perf_counter() - start
         start = time.perf_counter()
-        z = infer_z(self.model, projection.states, method, self.dataset_states)
+        z, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start
         if with_frames:
             start = time.perf_counter()
-            projection.retrieved_frames = retrieved_frames(self.index, projection.indices)
+            projection.retrieved_frames = self.projector.frames(projection.indices)
             timings["frames_s"] = time.perf_counter() - start
-        return Result(Policy(self.model, z), projection, timings)
+        return Result(Policy(self.model, z), projection, timings, projected_onto=self.projector.describe(),
+                      imitation=chosen)
+
+    def imitate(self, projection: Projection, method: str) -> tuple[np.ndarray, dict]:
+        """z for the projected states, and what chose it (for ``search``: every candidate's score)."""
+        if method != "search":
+            return infer_z(self.model, projection.states, method, self.dataset_states), {"method": method}
+        candidates = {"closed form": infer_z(self.model, projection.states, "closed_form")}
+        candidates.update(self.projector.candidates(projection))
+        rows, counts = np.unique(projection.indices, return_counts=True)
+        for row in rows[np.argsort(-counts, kind="stable")[:GOAL_CANDIDATES]]:
+            candidates[f"goal z (state {int(row)})"] = self.model.goal_inference(projection.states[
+                int(np.flatnonzero(projection.indices == row)[0])])
+        found = search_z(self.model, candidates, projection.states, self.projector.embed)
+        return found.z, {"method": method, "chosen": found.name,
+                         "scores": {k: round(v, 3) for k, v in found.scores.items()}}
 
     def imaginer(self) -> Imaginer:
         """The domain's video model and clip encoder, loaded on first use (video requests never need it)."""
@@ -194,6 +239,8 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     summary = {
         "domain": result.policy.domain,
         "frames": int(len(sims)),
+        "projected_onto": result.projected_onto,
+        "imitation": result.imitation,
         "timings_s": {k.removesuffix("_s"): round(v, 4) for k, v in result.timings.items()},
         "similarity": {"mean": float(sims.mean()), "min": float(sims.min()), "per_frame": sims.round(4).tolist()},
         "dataset_indices": result.projection.indices.tolist(),

@@ -20,13 +20,14 @@ from ..envs import make
 from .store import Dataset
 
 
-def render_physics(domain: str, physics: np.ndarray) -> np.ndarray:
-    """Frames (N, 64, 64, 3) for stored physics states of ``domain``."""
-    env = make(domain)
-    frames = np.empty((len(physics), 64, 64, 3), np.uint8)
+def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True) -> np.ndarray:
+    """Frames (N, size, size, 3) for stored physics states of ``domain``; ``fast_rendering=False`` renders
+    at dm_control's default quality (shadows, multisampling), as a user's own clip would be."""
+    env = make(domain, fast_rendering=fast_rendering)
+    frames = np.empty((len(physics), size, size, 3), np.uint8)
     for i, ps in enumerate(physics):
         env.set_physics_state(ps)
-        frames[i] = env.render()
+        frames[i] = env.render(size)
     return frames
 
 

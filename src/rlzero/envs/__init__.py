@@ -25,9 +25,9 @@ def get_domain(name: str) -> Domain:
     return _registry()[name]
 
 
-def make(domain: str, task: str | None = None, seed: int | None = None) -> Env:
+def make(domain: str, task: str | None = None, seed: int | None = None, fast_rendering: bool = True) -> Env:
     """Build ``domain`` with ``task`` as the online reward (the domain's first task by default)."""
-    return get_domain(domain).make(task, seed)
+    return get_domain(domain).make(task, seed, fast_rendering)
 
 
 __all__ = ["DOMAINS", "FRAME_SIZE", "Domain", "DomainSpec", "Env", "Step", "get_domain", "make"]

@@ -66,13 +66,15 @@ class Env:
         environment,
         reward_tasks: Mapping[str, object],
         task: str,
+        fast_rendering: bool = True,
     ) -> None:
         self.spec = spec
         self.task = task
         self._env = environment
         self._reward_tasks = dict(reward_tasks)
         self._steps = 0
-        configure_fast_rendering(self.physics)
+        if fast_rendering:
+            configure_fast_rendering(self.physics)
 
     @property
     def physics(self):
@@ -155,7 +157,9 @@ class Domain:
     time_limit: float
     control_timestep: float | None
 
-    def make(self, task: str | None = None, seed: int | None = None) -> Env:
+    def make(self, task: str | None = None, seed: int | None = None, fast_rendering: bool = True) -> Env:
+        """``fast_rendering=False`` keeps dm_control's default quality (shadows, multisampling): what a
+        user rendering a clip with dm_control gets, and what the learned state encoder trains against."""
         from dm_control.rl import control
 
         task = task or self.spec.tasks[0]
@@ -165,4 +169,4 @@ class Domain:
         online = self.make_tasks(random=rng)[task]
         kwargs = {} if self.control_timestep is None else {"control_timestep": self.control_timestep}
         environment = control.Environment(self.make_physics(), online, time_limit=self.time_limit, **kwargs)
-        return Env(self.spec, environment, self.make_tasks(random=None), task)
+        return Env(self.spec, environment, self.make_tasks(random=None), task, fast_rendering)

@@ -24,6 +24,7 @@ import numpy as np
 from ..data import Dataset
 from ..data.render import render_physics
 from ..envs import make
+from .rollout import rollout
 
 
 @dataclass
@@ -120,3 +121,16 @@ def find_expert_episode(ds: Dataset, task: str, *, pool: int = 100) -> tuple[int
     returns = [float(env.reward(task, ds.read("physics", e * L + 1, (e + 1) * L)).sum()) for e in episodes]
     best = episodes[int(np.argmax(returns))]
     return best, ds.read("state", best * L, (best + 1) * L), max(returns)
+
+
+def policy_clip(domain: str, policy, task: str, *, seed: int, length: int = 64, skip: int = 100,
+                label: str = "policy") -> ExpertClip:
+    """The best ``length``-step window of ``task`` (from step ``skip`` on) in one seeded episode of
+    ``policy`` (a batch policy, e.g. pi_z of reward inference): an expert clip where no task agent's replay
+    is at hand. ``episode`` records the seed."""
+    runs = rollout(domain, policy, task=task, episodes=1, seed=seed)
+    rewards = make(domain).reward(task, runs.physics[0, 1:])
+    _, start, mean = best_window(rewards[None, skip:], length)
+    start += skip + 1  # rewards[i] scores the state after step i
+    return ExpertClip(domain, f"{task} ({label})", seed, start, mean, 1, runs.physics[0, start : start + length],
+                      runs.states[0, start : start + length])

@@ -29,7 +29,7 @@ import numpy as np
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
 
-METHODS = ("closed_form", "discriminator")
+METHODS = ("closed_form", "discriminator", "search")
 DEFAULT_METHOD = "discriminator"
 IMAGINED_METHOD = "closed_form"
 
@@ -45,6 +45,9 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
         from ..bfm.discriminator import discriminator_imitation_inference
 
         return discriminator_imitation_inference(model, states, dataset_states)
+    if method == "search":
+        raise ValueError("the search method picks among candidates a projection suggests; use "
+                         "rlzero.pipeline.RLZero.from_video(..., method='search') or rlzero.imitate.search.search_z")
     raise ValueError(f"unknown imitation method {method!r}; choose one of: {', '.join(METHODS)}")
 
 

@@ -59,47 +59,65 @@ def index(
 
 def project(
     video: Path = typer.Argument(..., help="mp4, gif, or a folder of images"),
-    domain: str = typer.Option(..., help="the dataset's domain"),
-    dataset: Path = typer.Option(..., help="dataset folder with an index (`rlzero index`)"),
-    encoder: str = typer.Option(DEFAULT_ENCODER, help="pixels, efficientnet, siglip or pose"),
+    domain: str = typer.Option(..., help="the video's domain"),
+    dataset: Path = typer.Option(None, help="a dataset with a frame index (`rlzero index`) to search instead of "
+                                 "the committed grounding set"),
+    encoder: str = typer.Option(None, help="state-cnn (the default, onto the grounding set) or, with --dataset, "
+                                "the frame encoder its index was built with: pixels, efficientnet, siglip, pose"),
     model: str = typer.Option(None, help="SigLIP: local checkpoint folder (or a cached hub name)"),
-    k: int = typer.Option(3, help="frames per stack"),
-    stack: str = typer.Option("mean", help="mean or concat"),
-    kind: str = typer.Option(DEFAULT_KIND, help="exact, hnsw, ivf or chunked"),
+    k: int = typer.Option(3, help="frames per stack (frame index)"),
+    stack: str = typer.Option("mean", help="mean or concat (frame index)"),
+    kind: str = typer.Option(None, help="exact, hnsw, ivf or chunked (frame index; default ivf, chunked for the "
+                             "committed one)"),
     mirror: bool = typer.Option(False, help="pose: the person faces the image's left"),
     out: Path = typer.Option(None, help="output folder (default outputs/project/<video name>)"),
 ) -> None:
-    """Replace every frame of a video by the nearest real frame stack; write states, indices, a picture."""
+    """Replace every frame of a video by the nearest grounding state (or real frame stack); write states,
+    indices and a picture."""
     import numpy as np
 
     from ..data.store import Dataset, DatasetError
     from ..encoders import EncoderError
     from ..files import atomic_write_text
     from .embeddings import EmbeddingError
+    from .grounding import GroundingError
     from .index import ProjectionIndex
-    from .projection import project_video, side_by_side
+    from .projection import FrameIndexProjector, side_by_side
+    from .state_index import ENCODER_NAME, StateIndex
     from .video import VideoError, load_video
 
     out = out or Path("outputs/project") / video.stem
+    encoder = encoder or (DEFAULT_ENCODER if dataset else ENCODER_NAME)
     try:
-        ds = Dataset.open(dataset)
-        if ds.domain != domain:
-            fail(f"{dataset} holds {ds.domain} data, not {domain}")
-        enc = _encoder(encoder, model, mirror)
-        idx = ProjectionIndex.load(ds, enc, k=k, stack=stack, kind=kind)
+        if encoder == ENCODER_NAME:
+            if dataset is not None:
+                fail(f"--encoder {ENCODER_NAME} searches the grounding set; name the frame encoder of {dataset}")
+            projector = StateIndex.load(domain)
+        else:
+            if dataset is None:
+                from ..artifacts import index_dir
+                from .publish import INDEX_KIND
+
+                dataset, kind = index_dir(domain), kind or INDEX_KIND
+            ds = Dataset.open(dataset)
+            if ds.domain != domain:
+                fail(f"{dataset} holds {ds.domain} data, not {domain}")
+            # a bare name takes the configuration the index was built with (the committed one: 8x8 pixels)
+            enc = _encoder(encoder, model, mirror) if model or mirror else encoder
+            projector = FrameIndexProjector(ProjectionIndex.load(ds, enc, k=k, stack=stack, kind=kind or DEFAULT_KIND))
         frames = load_video(video)
         t = time.perf_counter()
-        proj = project_video(frames, idx, encoder=enc)
+        proj = projector.project(frames)
         seconds = time.perf_counter() - t
-    except (DatasetError, EncoderError, EmbeddingError, VideoError, ValueError) as exc:
+    except (DatasetError, EncoderError, EmbeddingError, GroundingError, VideoError, ValueError) as exc:
         fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / "projection.npz", states=proj.states, physics=proj.physics, indices=proj.indices,
              similarities=proj.similarities, valid=proj.valid)
     summary = {
-        "video": str(video), "dataset": str(dataset), "domain": domain, "encoder": idx.spec, "k": k, "stack": stack,
-        "kind": kind, "frames": len(proj.indices), "seconds": round(seconds, 3),
-        "mean_similarity": float(proj.similarities.mean()), "frames_not_read": int((~proj.valid).sum()),
+        "video": str(video), "index": projector.describe(), "domain": domain, "encoder": projector.spec,
+        "k": projector.k, "frames": len(proj.indices), "seconds": round(seconds, 3), "mean_similarity": float(proj.similarities.mean()),
+        "distinct_states": int(len(np.unique(proj.indices))), "frames_not_read": int((~proj.valid).sum()),
         "indices": proj.indices.tolist(), "similarities": [round(float(s), 5) for s in proj.similarities],
     }
     atomic_write_text(out / "projection.json", json.dumps(summary, indent=1))
@@ -107,11 +125,50 @@ def project(
     if (~proj.valid).any():
         typer.secho(f"warning: {int((~proj.valid).sum())} of {len(proj.valid)} frames could not be read by "
                     f"{encoder} and borrowed their nearest readable neighbour", fg=typer.colors.YELLOW, err=True)
-    typer.echo(f"{len(proj.indices)} frames projected in {seconds:.2f} s (mean similarity "
-               f"{summary['mean_similarity']:.3f}); wrote {out / 'projection.npz'}, {out / 'projection.json'}, {png}")
+    typer.echo(f"{len(proj.indices)} frames projected onto {summary['distinct_states']} states in {seconds:.2f} s "
+               f"(mean similarity {summary['mean_similarity']:.3f}); wrote {out / 'projection.npz'}, "
+               f"{out / 'projection.json'}, {png}")
+
+
+def ground(
+    domain: str = typer.Option(..., help="walker, cheetah, quadruped or stickman"),
+    run: Path = typer.Option(None, help="working folder (default runs/grounding/<domain>); rerun to resume"),
+    episodes: int = typer.Option(200, help="rollouts of 1000 steps"),
+    z_every: int = typer.Option(250, help="steps between z switches"),
+    stride: int = typer.Option(2, help="keep every stride-th step in the published set"),
+    segments: int = typer.Option(64, help="rendered 250-step segments the state encoder trains on"),
+    steps: int = typer.Option(4000, help="state encoder updates"),
+    seed: int = typer.Option(0),
+    model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
+    publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
+) -> None:
+    """Roll out the FB model into a grounding set and train the state encoder that projects videos onto it."""
+    import torch
+
+    from ..artifacts import artifacts_root
+    from ..encoders import EncoderError
+    from ..encoders.state_cnn_trainer import TrainConfig
+    from ..envs import DOMAINS
+    from .grounding import GroundingConfig, build
+
+    if domain not in DOMAINS:
+        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+    if min(episodes, z_every, stride, segments, steps) < 1:
+        fail("--episodes, --z-every, --stride, --segments and --steps must be positive")
+    torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
+    try:
+        grounding = build(domain, run or Path("runs/grounding") / domain,
+                          cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
+                          train=TrainConfig(segments=segments, steps=steps, seed=seed), stride=stride,
+                          model_dir=model, publish=artifacts_root() if publish else None)
+    except (EncoderError, ValueError, OSError) as exc:
+        fail(str(exc))
+    typer.echo(f"{domain}: grounding set of {len(grounding):,} states"
+               f"{' published under ' + str(artifacts_root() / domain) if publish else ''}")
 
 
 def register(app: typer.Typer) -> None:
-    """Add the ``index`` and ``project`` commands to the ``rlzero`` app."""
+    """Add the ``index``, ``project`` and ``ground`` commands to the ``rlzero`` app."""
     app.command("index")(index)
     app.command("project")(project)
+    app.command("ground")(ground)

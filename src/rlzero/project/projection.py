@@ -36,6 +36,7 @@ class Projection:
     valid: np.ndarray
     query_frames: np.ndarray
     retrieved_frames: np.ndarray | None
+    neighbours: np.ndarray | None = None  # (T, K) rows of the K nearest states, where the index gives them
 
 
 def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarray:
@@ -87,6 +88,44 @@ def project_video(frames: Sequence[np.ndarray] | np.ndarray, index: ProjectionIn
     retrieved = retrieved_frames(index, steps) if with_frames else None
     return Projection(_read_rows(index, "state", steps), _read_rows(index, "physics", steps), steps, sims, valid,
                       small, retrieved)
+
+
+class FrameIndexProjector:
+    """The paper's frame-stack retrieval (pixels, EfficientNet-Lite0, SigLIP, pose) behind the interface
+    :class:`rlzero.project.state_index.StateIndex` has: ``project(frames)`` and ``frames(rows)``."""
+
+    def __init__(self, index: ProjectionIndex) -> None:
+        self.index = index
+        # built once: rebuilding per request (EfficientNet, SigLIP load weights) would dominate latency
+        self.encoder = encoder_from_spec(index.spec)
+        self.name = self.encoder.name
+
+    @property
+    def spec(self) -> dict:
+        return self.index.spec
+
+    @property
+    def k(self) -> int:
+        return self.index.k
+
+    def describe(self) -> str:
+        return f"{self.index.embeddings.meta.num_rows:,} frames of {self.index.dataset.root}, {self.name} encoder"
+
+    def project(self, frames: Sequence[np.ndarray] | np.ndarray, with_frames: bool = True) -> Projection:
+        return project_video(frames, self.index, encoder=self.encoder, with_frames=with_frames)
+
+    def frames(self, rows: np.ndarray) -> np.ndarray | None:
+        return retrieved_frames(self.index, rows)
+
+    def embed(self, states: np.ndarray) -> np.ndarray:
+        """Standardised states (by the index's own): the space :mod:`rlzero.imitate.search` compares in."""
+        if not hasattr(self, "_stats"):
+            all_states = self.index.dataset.load(keys=("state",))["state"]
+            self._stats = all_states.mean(0), all_states.std(0) + 1e-6
+        return ((np.asarray(states, np.float32) - self._stats[0]) / self._stats[1]).astype(np.float32)
+
+    def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
+        return {}  # a frame index knows no behaviours
 
 
 def side_by_side(projection: Projection, path: str | Path, columns: int = 16) -> Path:

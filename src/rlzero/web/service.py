@@ -16,7 +16,7 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from ..artifacts import bfm_dir, index_dir, missing_bfm_message, missing_index_message
+from ..artifacts import bfm_dir, grounding_dir, missing_bfm_message, missing_grounding_message, state_encoder_dir
 from ..envs import get_domain
 from ..pipeline import Result, RLZero, write_outputs
 from .uploads import UploadError
@@ -33,8 +33,9 @@ def missing_artefacts(domain: str) -> str | None:
     """Why ``domain`` cannot be served (naming the command that makes what is missing), or None."""
     if not (bfm_dir(domain) / "config.json").exists():
         return missing_bfm_message(domain)
-    if not (index_dir(domain) / "manifest.json").exists():
-        return missing_index_message(domain)
+    if not (grounding_dir(domain) / "grounding.json").exists() or \
+            not (state_encoder_dir(domain) / "config.json").exists():
+        return missing_grounding_message(domain)
     return None
 
 

@@ -1,0 +1,125 @@
+"""Video -> behaviour on ground truth: what a clip of a task earns, as a fraction of reward inference.
+
+For each domain and task, the committed FB model's reward-inference policy (z_r = E[r B], the model's
+own zero-shot best for the task's reward) is rolled out; its best-rewarded 64-step window after step 100,
+in an episode seeded apart from every evaluation, is the expert clip. The clip is rendered (our 64x64
+frames, or dm_control's default quality with ``--condition default-256``) and handed to the product
+exactly as a user's video: ``RLZero.load(domain).from_video(frames, method=...)``. pi_z is scored on the
+task's true reward over the same episode seeds as z_r. ``fraction`` = return / reward-inference return.
+
+Caveat, plainly: the expert is the model's own reward-inference policy, not an independent task agent
+(none survive on this machine), so the clip shows behaviour the model can produce; the walker demo clip
+(``make demo``) is the one clip here from an independent stand agent.
+
+Methods: the state encoder over the grounding set with each imitation method (closed form,
+discriminator, search), and, where a frame index is committed, the previous default (8x8 pixels over it,
+discriminator).
+
+    python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from _results import with_kept_domains
+from rlzero.artifacts import bfm_dir, index_dir
+from rlzero.data.render import render_physics
+from rlzero.envs import DOMAINS
+from rlzero.evaluate.experts import policy_clip
+from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
+from rlzero.files import atomic_write_text
+from rlzero.imitate import Policy
+from rlzero.pipeline import RLZero
+
+RESULTS = Path(__file__).parent / "results"
+TASKS = {"walker": ["stand", "walk", "run"], "cheetah": ["run", "walk"], "quadruped": ["stand", "walk"],
+         "stickman": ["stand", "walk"]}
+FLOORS = {("walker", "stand"), ("walker", "walk"), ("quadruped", "stand"), ("quadruped", "walk"),
+          ("stickman", "stand"), ("cheetah", "walk")}
+CONDITIONS = {"ours-64": (64, True), "default-64": (64, False), "default-128": (128, False),
+              "default-256": (256, False)}
+METHODS = ("closed_form", "discriminator", "search")
+
+
+def evaluate(domain: str, args: argparse.Namespace) -> dict:
+    rz = RLZero.load(domain)
+    old = RLZero.load(domain, encoder="pixels") if (index_dir(domain) / "manifest.json").exists() else None
+    inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE)
+    size, fast = CONDITIONS[args.condition]
+    rows = {}
+    for j, task in enumerate(TASKS[domain]):
+        t0 = time.perf_counter()
+        z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
+        reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=args.seed)
+        clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 1000 + j,
+                           label="reward inference")
+        frames = render_physics(domain, clip.physics, size, fast)
+        row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
+               "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
+        runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
+        if old is not None:
+            runs.append(("pixels frame index, discriminator (previous default)", old, "discriminator"))
+        for name, pipeline, method in runs:
+            start = time.perf_counter()
+            result = pipeline.from_video(frames, method=method, with_frames=False)
+            request_s = time.perf_counter() - start
+            ret = result.policy.rollout(task=task, episodes=args.episodes, seed=args.seed)
+            row["methods"][name] = {"return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
+                                    "distinct_states": int(len(np.unique(result.projection.indices))),
+                                    "request_s": request_s, "imitation": result.imitation}
+            print(f"{domain} {task}: {name}: {ret.mean:.0f} of {reference.mean:.0f} "
+                  f"({ret.mean / reference.mean:.2f})", flush=True)
+        row["minutes"] = (time.perf_counter() - t0) / 60
+        rows[task] = row
+    return {"tasks": rows, "command": f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes "
+            f"{args.episodes} --condition {args.condition} --seed {args.seed}"}
+
+
+def markdown(results: dict, condition: str) -> str:
+    lines = [f"# Video -> behaviour on ground truth ({condition} clips)", "",
+             "Expert clip: the best 64-step window of the model's own reward-inference policy (an episode seeded "
+             "apart), rendered as stated and given to `RLZero.from_video`. Return: mean over the same episode seeds "
+             "as reward inference; fraction = return / reward-inference return; floor where the issue sets one. "
+             "The expert is not an independent agent (see the script's docstring).", ""]
+    for domain, r in results.items():
+        lines += [f"## {domain}", "", f"`{r['command']}`", "",
+                  "| task | reward inference | method | return | fraction | floor | distinct states | request s |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for task, row in r["tasks"].items():
+            for name, m in row["methods"].items():
+                floor = f"{row['floor']:.1f}" if row["floor"] else "-"
+                lines.append(f"| {task} | {row['reward_inference']:.0f} | {name} | {m['return']:.0f} ± {m['std']:.0f} "
+                             f"| {m['fraction']:.2f} | {floor} | {m['distinct_states']} | {m['request_s']:.2f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--domains", nargs="+", default=list(DOMAINS))
+    p.add_argument("--episodes", type=int, default=5)
+    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--condition", choices=list(CONDITIONS), default="ours-64")
+    p.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
+    p.add_argument("--out", type=Path, default=RESULTS)
+    args = p.parse_args()
+    torch.set_num_threads(1)
+    fresh = {d: evaluate(d, args) for d in args.domains}
+    stem = "video_to_behaviour" + ("" if args.condition == "ours-64" else f"_{args.condition}")
+    path = args.out / f"{stem}.json"
+    results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
+    args.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, json.dumps({"results": results}, indent=1))
+    atomic_write_text(args.out / f"{stem}.md", markdown(results, args.condition))
+    print(markdown(results, args.condition))
+
+
+if __name__ == "__main__":
+    main()

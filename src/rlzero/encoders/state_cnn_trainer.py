@@ -1,0 +1,160 @@
+"""Training the state encoder on frames rendered from the grounding rollouts, made to hold on user videos.
+
+A user's clip is not rendered like our dataset: dm_control's default quality has shadows and
+multisampling, and a clip may be 64 to 480 px, or re-encoded with other colours. So every training
+segment is rendered with a setting drawn from ``RenderMix`` (fast or default quality, a size, then the
+same centre-crop-and-resize every query goes through), and every stack gets the same random colour,
+crop and noise jitter on its k frames. 10% of the segments are held out: they measure the residual error
+per state dimension that scales the search space (:mod:`rlzero.encoders.state_cnn`).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from ..data.render import render_physics
+from ..files import atomic_write_text
+from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, frames_to_tensor, stack_frames
+
+
+@dataclass(frozen=True)
+class RenderMix:
+    """How training segments are rendered: quality and source size are drawn per segment."""
+
+    default_quality: float = 0.3  # share of segments with dm_control's shadows and multisampling
+    sizes: tuple[int, ...] = (64, 96, 128, 256)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    segments: int = 64
+    segment_length: int = 250
+    holdout: float = 0.1
+    batch: int = 128
+    lr: float = 1e-3
+    steps: int = 4000
+    max_minutes: float = 25.0
+    seed: int = 0
+    mix: RenderMix = RenderMix()
+
+
+def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
+                    seed: int, progress: bool = False) -> tuple[np.ndarray, list[dict]]:
+    """Frames (segments, length, 64, 64, 3) of ``physics[start:start+length]`` per start, one setting each."""
+    from ..project.video import resize_frames
+
+    rng = np.random.default_rng(seed)
+    out = np.empty((len(starts), length, 64, 64, 3), np.uint8)
+    settings = []
+    for i, start in enumerate(starts):
+        quality = "default" if rng.random() < mix.default_quality else "fast"
+        size = int(rng.choice(mix.sizes))
+        out[i] = resize_frames(render_physics(domain, physics[start : start + length], size, quality == "fast"))
+        settings.append({"quality": quality, "size": size})
+        if progress and (i + 1) % 10 == 0:
+            print(f"render {domain}: {i + 1}/{len(starts)} segments", flush=True)
+    return out, settings
+
+
+def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+    """Colour and crop jitter of stacks (B, 3k, H, W), the same for the k frames of a stack.
+
+    The batch is zoomed by 6-19% (one factor per batch) and each stack cropped back at a random offset;
+    brightness, channel gains, offset and saturation are drawn per stack. Cheap on purpose: per-stack
+    grid_sample cost as much as the network's update on one core.
+    """
+    b, c, h, w = x.shape
+    k = c // 3
+    u = lambda *shape: torch.rand(*shape, generator=gen)  # noqa: E731
+    zoom = h + 4 + int(8 * float(u(1)))
+    x = F.interpolate(x, size=(zoom, zoom), mode="bilinear", align_corners=False)
+    top = torch.randint(0, zoom - h + 1, (b,), generator=gen)
+    left = torch.randint(0, zoom - w + 1, (b,), generator=gen)
+    x = torch.stack([x[i, :, top[i] : top[i] + h, left[i] : left[i] + w] for i in range(b)]).view(b, k, 3, h, w)
+    gain = (0.75 + 0.5 * u(b, 1, 1, 1, 1)) * (0.9 + 0.2 * u(b, 1, 3, 1, 1))
+    sat = 0.6 + 0.6 * u(b, 1, 1, 1, 1)
+    offset = (u(b, 1, 3, 1, 1) - 0.5) * 0.16
+    x = x * (gain * sat) + x.mean(2, keepdim=True) * (gain * (1 - sat)) + offset
+    return x.clamp_(0, 1).view(b, c, h, w)
+
+
+def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True) -> StateEncoder:
+    """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    domain = rollouts.domain
+    rng = np.random.default_rng(cfg.seed)
+    length = int(rollouts.step.max()) + 1
+    episodes = np.unique(rollouts.episode)
+    chosen = rng.choice(episodes, size=min(cfg.segments, len(episodes)), replace=False)
+    starts = np.sort(chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen)))
+    cache = out / "frames.npy"
+    if cache.exists():
+        frames = np.load(cache, allow_pickle=False)
+        settings = json.loads((out / "frames.json").read_text())["settings"]
+    else:
+        frames, settings = render_segments(domain, rollouts.physics, starts, cfg.segment_length, cfg.mix, cfg.seed,
+                                           progress)
+        np.save(out / "frames.tmp.npy", frames)
+        (out / "frames.tmp.npy").replace(cache)
+        atomic_write_text(out / "frames.json", json.dumps({"starts": starts.tolist(), "settings": settings}))
+    idx = starts[:, None] + np.arange(cfg.segment_length)[None]
+    targets = rollouts.states[idx]  # (segments, length, state_dim)
+    mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
+    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], state_mean=mean.tolist(), state_std=std.tolist())
+    net = StateCNN(net_cfg)
+    n_hold = max(1, int(round(cfg.holdout * len(starts))))
+    order = rng.permutation(len(starts))
+    hold, train = order[:n_hold], order[n_hold:]
+    y = torch.from_numpy((targets - mean) / std).float()
+    gen = torch.Generator().manual_seed(cfg.seed)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
+    log = []
+    begin = time.perf_counter()
+    k = net_cfg.k
+    for step in range(cfg.steps):
+        seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
+        t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
+        ts = (t[:, None] + torch.arange(-(k - 1), 1)[None]).clamp(min=0)
+        x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
+        x = augment(x.flatten(1, 2), gen)
+        loss = F.mse_loss(net(x), y[seg, t])
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        sched.step()
+        if step % 200 == 0 or step == cfg.steps - 1:
+            log.append({"step": step, "loss": loss.item(), "minutes": (time.perf_counter() - begin) / 60})
+            if progress:
+                print(f"state encoder {domain}: step {step} loss {loss.item():.4f}", flush=True)
+        if (time.perf_counter() - begin) / 60 > cfg.max_minutes:
+            break
+    net.eval()
+    residual = held_out_residual(net, frames[hold], y[hold], k)
+    net_cfg.residual = residual.tolist()
+    encoder = StateEncoder(net_cfg, net)
+    encoder.training = {"config": asdict(cfg), "steps": step + 1, "minutes": round((time.perf_counter() - begin) / 60, 1),
+                "train_segments": len(train), "held_out_segments": n_hold, "final_loss": log[-1]["loss"],
+                "held_out_mse": float((residual**2).mean()),
+                "render_settings": {f"{s['quality']}-{s['size']}": sum(1 for r in settings if r == s)
+                                    for s in settings}}
+    encoder.save(out / "encoder", encoder.training)
+    atomic_write_text(out / "train_log.json", json.dumps(log))
+    return encoder
+
+
+@torch.inference_mode()
+def held_out_residual(net: StateCNN, frames: np.ndarray, targets: torch.Tensor, k: int) -> np.ndarray:
+    """RMS error per state dimension (standardised units) over held-out segments, unaugmented."""
+    errs = []
+    for seg, y in zip(frames, targets):
+        errs.append((net(stack_frames(frames_to_tensor(seg), k)) - y).pow(2))
+    return torch.cat(errs).mean(0).sqrt().numpy()

@@ -1,0 +1,248 @@
+"""The grounding set: the states a video is projected onto, and the rollouts it is cut from.
+
+The paper projects onto the frames of its reward-free dataset, which needs every frame (or its image
+embedding) at request time: 1M frames are 12 GB, and the 10 episodes that fitted in the repository held
+nothing like most clips. Here the index holds *states* only (the learned state encoder maps a clip's
+frames into state space, :mod:`rlzero.encoders.state_cnn`), so a large set fits in a few MB.
+
+The states are those the domain's FB model reaches: rollouts of pi_z with z switched every
+``z_every`` steps, half drawn uniformly on the sqrt(d) sphere and half goal z's B(s) of states of the
+model's reward-free training sample (``inference.safetensors``), the two halves FB trains on. No task
+reward is used. A video is thereby grounded in states the policy can actually reach, which is what the
+imitation step needs; the RND data it was trained on contains falls and flails no z returns to.
+
+One seeded command remakes a set (``rlzero ground --domain walker --seed 0``); the committed copy keeps
+every ``stride``-th step in fp16 with the joint positions for rendering the picture.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.numpy import load_file
+
+from ..bfm import FBModel
+from ..envs import get_domain, make
+from ..files import atomic_write_text, save_tensors
+
+GROUNDING_FORMAT = "rlzero-grounding"
+GROUNDING_VERSION = 1
+STATES_FILE = "states.safetensors"
+META_FILE = "grounding.json"
+
+
+class GroundingError(RuntimeError):
+    """A grounding set that is missing, damaged, or of another domain."""
+
+
+@dataclass(frozen=True)
+class GroundingConfig:
+    """How a set is rolled out: ``episodes`` of 1000 steps, z switched every ``z_every`` steps."""
+
+    episodes: int = 200
+    z_every: int = 250
+    goal_fraction: float = 0.5
+    batch: int = 50
+    seed: int = 0
+
+
+@dataclass
+class Rollouts:
+    """Full-precision rollouts (what the encoder trains on): states, physics and episode ids per step."""
+
+    domain: str
+    states: np.ndarray  # (N, state_dim) float32
+    physics: np.ndarray  # (N, physics_dim) float64
+    episode: np.ndarray  # (N,) int32
+    step: np.ndarray  # (N,) int32, position within its episode
+    segment: np.ndarray  # (N,) int32, row of ``z`` that was acting at this step
+    z: np.ndarray  # (segments, z_dim) float32: the z of each stretch of ``z_every`` steps
+
+
+def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, progress: bool = False) -> Rollouts:
+    """Episodes of pi_z with z switched every ``cfg.z_every`` steps, ``cfg.batch`` episodes in lockstep."""
+    domain = model.domain
+    rng = np.random.default_rng(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    length = get_domain(domain).spec.episode_length
+    goal_b = model.project_z(model.backward(goal_states))
+    out: dict[str, list[np.ndarray]] = {"states": [], "physics": [], "episode": [], "step": [], "segment": []}
+    z_table: list[np.ndarray] = []
+    for first in range(0, cfg.episodes, cfg.batch):
+        n = min(cfg.batch, cfg.episodes - first)
+        envs = [make(domain, seed=cfg.seed * 100_003 + first + i) for i in range(n)]
+        state = np.stack([e.reset() for e in envs])
+        z = np.zeros((n, model.cfg.z_dim), np.float32)
+        for t in range(length):
+            if t % cfg.z_every == 0:
+                goal = rng.random(n) < cfg.goal_fraction
+                z = model.sample_z(n, gen)
+                z[goal] = goal_b[rng.integers(len(goal_b), size=int(goal.sum()))]
+                segment = np.arange(len(z_table), len(z_table) + n, dtype=np.int32)
+                z_table.extend(z)
+            out["states"].append(state)
+            out["physics"].append(np.stack([e.physics_state() for e in envs]))
+            out["episode"].append(np.arange(first, first + n, dtype=np.int32))
+            out["step"].append(np.full(n, t, np.int32))
+            out["segment"].append(segment)
+            actions = model.act(state, z)
+            state = np.stack([e.step(a).state for e, a in zip(envs, actions)])
+        if progress:
+            print(f"grounding {domain}: {first + n}/{cfg.episodes} episodes", flush=True)
+    # step-major lists -> episode-major rows (each episode's steps contiguous, in order)
+    arrays = {k: np.stack(v, 1).reshape(-1, *np.shape(v[0])[1:]) for k, v in out.items()}
+    return Rollouts(domain, arrays["states"].astype(np.float32), arrays["physics"], arrays["episode"], arrays["step"],
+                    arrays["segment"], np.stack(z_table).astype(np.float32))
+
+
+def save_rollouts(rollouts: Rollouts, path: Path, cfg: GroundingConfig) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_tensors(path, {"states": rollouts.states, "physics": rollouts.physics, "episode": rollouts.episode,
+                        "step": rollouts.step, "segment": rollouts.segment, "z": rollouts.z})
+    atomic_write_text(path.with_suffix(".json"), json.dumps({"domain": rollouts.domain, "config": asdict(cfg)}))
+
+
+def load_rollouts(path: Path) -> tuple[Rollouts, GroundingConfig]:
+    """Saved rollouts and the configuration that made them (the json beside, written last)."""
+    t = load_file(str(path))
+    meta = json.loads(path.with_suffix(".json").read_text())
+    cfg = GroundingConfig(**meta["config"]) if "config" in meta else GroundingConfig()
+    return Rollouts(meta["domain"], t["states"], t["physics"], t["episode"], t["step"], t["segment"], t["z"]), cfg
+
+
+def qpos_dim(domain: str) -> int:
+    return int(make(domain).physics.model.nq)
+
+
+def physics_from_qpos(domain: str, qpos: np.ndarray) -> np.ndarray:
+    """Full physics states (velocities zero) from joint positions: enough to render a pose."""
+    env = make(domain)
+    size = env.physics_state().shape[0]
+    out = np.zeros((len(qpos), size))
+    out[:, : qpos.shape[1]] = qpos
+    return out
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@dataclass
+class GroundingSet:
+    """The committed projection targets of one domain: states (for B and the index) and joint positions
+    (for pictures), with where each row came from."""
+
+    domain: str
+    states: np.ndarray  # (N, state_dim) float32
+    qpos: np.ndarray  # (N, nq) float32
+    episode: np.ndarray  # (N,) int32
+    step: np.ndarray  # (N,) int32
+    segment: np.ndarray  # (N,) int32: row of ``z`` whose policy was acting
+    z: np.ndarray  # (segments, z_dim) float32: the z of each stretch of a rollout
+    meta: dict
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+    @classmethod
+    def from_rollouts(cls, rollouts: Rollouts, stride: int, cfg: GroundingConfig, model_dir: str) -> GroundingSet:
+        keep = rollouts.step % stride == 0
+        nq = qpos_dim(rollouts.domain)
+        meta = {"config": asdict(cfg), "stride": stride, "model": model_dir,
+                "source": "rollouts of the FB model (random and goal z), no task reward"}
+        return cls(rollouts.domain, rollouts.states[keep], rollouts.physics[keep, :nq].astype(np.float32),
+                   rollouts.episode[keep], rollouts.step[keep], rollouts.segment[keep], rollouts.z, meta)
+
+    def save(self, folder: str | Path) -> Path:
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        save_tensors(folder / STATES_FILE, {"states": self.states.astype(np.float16),
+                                            "qpos": self.qpos.astype(np.float16),
+                                            "episode": self.episode.astype(np.int32),
+                                            "step": self.step.astype(np.int16),
+                                            "segment": self.segment.astype(np.int32),
+                                            "z": self.z.astype(np.float16)})
+        meta = {"format": GROUNDING_FORMAT, "version": GROUNDING_VERSION, "domain": self.domain,
+                "rows": len(self), "sha256": {STATES_FILE: _sha256(folder / STATES_FILE)}, **self.meta}
+        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=2))
+        return folder
+
+    @classmethod
+    def load(cls, folder: str | Path, expected_domain: str | None = None) -> GroundingSet:
+        """Open a saved set; its weights file must match the checksum its json records."""
+        folder = Path(folder)
+        meta_path, states_path = folder / META_FILE, folder / STATES_FILE
+        if not meta_path.is_file():
+            raise GroundingError(f"{meta_path}: missing (make a set with `rlzero ground --domain DOMAIN`)")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except json.JSONDecodeError as err:
+            raise GroundingError(f"{meta_path}: not JSON: {err}") from err
+        if meta.get("format") != GROUNDING_FORMAT or meta.get("version") != GROUNDING_VERSION:
+            raise GroundingError(f"{meta_path}: not a version {GROUNDING_VERSION} grounding set")
+        if expected_domain is not None and meta.get("domain") != expected_domain:
+            raise GroundingError(f"{meta_path}: a {meta.get('domain')} set, not {expected_domain}")
+        if not states_path.is_file():
+            raise GroundingError(f"{states_path}: missing")
+        if _sha256(states_path) != meta["sha256"][STATES_FILE]:
+            raise GroundingError(f"{states_path}: checksum differs from {meta_path}; the file is damaged")
+        try:
+            t = load_file(str(states_path))
+        except (SafetensorError, OSError) as err:
+            raise GroundingError(f"{states_path}: unreadable: {err}") from err
+        meta = {k: v for k, v in meta.items() if k not in ("format", "version", "domain", "rows", "sha256")}
+        return cls(str(expected_domain or json.loads(meta_path.read_text())["domain"]),
+                   t["states"].astype(np.float32), t["qpos"].astype(np.float32), t["episode"],
+                   t["step"].astype(np.int32), t["segment"], t["z"].astype(np.float32), meta)
+
+    def behaviours(self, rows: np.ndarray, n: int) -> dict[str, np.ndarray]:
+        """The z's of the ``n`` rollout stretches that ``rows`` fall in most often: behaviours the model
+        has shown in these states (candidates for :func:`rlzero.imitate.search.search_z`)."""
+        segments, counts = np.unique(self.segment[np.asarray(rows).reshape(-1)], return_counts=True)
+        top = segments[np.argsort(-counts, kind="stable")[:n]]
+        return {f"retrieved z (stretch {int(s)})": self.z[s] for s in top}
+
+    def physics(self, rows: np.ndarray) -> np.ndarray:
+        """Physics states of ``rows`` (velocities zero), for rendering the retrieved poses."""
+        return physics_from_qpos(self.domain, self.qpos[rows])
+
+
+def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train=None,
+          stride: int = 2, model_dir: str | Path | None = None, publish: str | Path | None = None,
+          progress: bool = True) -> GroundingSet:
+    """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), the state encoder
+    (rendering and training, ~15-25 min on one core); each stage is skipped when its output exists, so
+    an interrupted build resumes. ``publish``: also write the set and encoder under that artefact root.
+    """
+    from ..artifacts import bfm_dir
+    from ..encoders.state_cnn import StateEncoder
+    from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
+    from ..evaluate.zero_shot import INFERENCE_FILE, InferenceData
+
+    run = Path(run)
+    model_dir = Path(model_dir) if model_dir else bfm_dir(domain)
+    path = run / "rollouts.safetensors"
+    if path.with_suffix(".json").exists():
+        rollouts, cfg = load_rollouts(path)
+    else:
+        model = FBModel.load(model_dir, expected_domain=domain)
+        goals = InferenceData.load(model_dir / INFERENCE_FILE).states
+        rollouts = roll_out(model, cfg, goals, progress=progress)
+        save_rollouts(rollouts, path, cfg)
+    encoder_path = run / "encoder"
+    if (encoder_path / "config.json").exists():
+        encoder = StateEncoder.load(encoder_path, expected_domain=domain)
+    else:
+        encoder = train_state_encoder(rollouts, train or TrainConfig(), run, progress=progress)
+    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, str(model_dir))
+    if publish is not None:
+        root = Path(publish) / domain
+        grounding.save(root / "grounding")
+        encoder.save(root / "state_encoder", getattr(encoder, "training", None))
+    return grounding

@@ -1,0 +1,95 @@
+"""Projection onto the grounding set: a clip's frame stacks -> predicted states -> nearest stored states.
+
+This is the default *project* step. The state encoder predicts, for each query frame, the state its
+stack of k frames shows; FAISS (exact L2, in the encoder's scaled space) returns the nearest state the
+FB model has reached (:mod:`rlzero.project.grounding`). No frame of the dataset is needed at request
+time; the retrieved poses are rendered from their stored joint positions when a picture is asked for.
+
+``similarity`` is exp(-d²/2D) of the scaled squared distance d² over D dimensions: 1 when the
+prediction is a stored state, about 0.6 when it is one held-out residual away in every dimension.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..artifacts import grounding_dir, state_encoder_dir
+from ..data.render import render_physics
+from ..encoders.state_cnn import StateEncoder
+from .grounding import GroundingSet
+from .projection import Projection
+from .video import resize_frames, to_rgb_frames
+
+ENCODER_NAME = "state-cnn"
+NEIGHBOURS = 8  # kept per frame: where the projection landed, for the behaviours it suggests
+
+
+class StateIndex:
+    """The grounding set of one domain, searched with its state encoder's predictions."""
+
+    name = ENCODER_NAME
+
+    def __init__(self, grounding: GroundingSet, encoder: StateEncoder) -> None:
+        import faiss
+
+        if grounding.domain != encoder.cfg.domain:
+            raise ValueError(f"a {grounding.domain} grounding set cannot be searched by a {encoder.cfg.domain} encoder")
+        if grounding.states.shape[1] != encoder.cfg.state_dim:
+            raise ValueError(f"grounding states have {grounding.states.shape[1]} dims, the encoder predicts "
+                             f"{encoder.cfg.state_dim}")
+        self.grounding = grounding
+        self.encoder = encoder
+        self.domain = grounding.domain
+        vectors = np.ascontiguousarray(encoder.encode_states(grounding.states))
+        self._faiss = faiss.IndexFlatL2(vectors.shape[1])
+        self._faiss.add(vectors)
+
+    @classmethod
+    def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None) -> StateIndex:
+        return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain),
+                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain))
+
+    @property
+    def spec(self) -> dict:
+        return {**self.encoder.spec, "rows": len(self.grounding)}
+
+    @property
+    def k(self) -> int:
+        return self.encoder.cfg.k
+
+    def describe(self) -> str:
+        return f"{len(self.grounding):,} states of {self.domain} FB rollouts, state-cnn encoder"
+
+    def search(self, queries: np.ndarray, topk: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Scaled squared distances and grounding rows of the ``topk`` nearest states of each query."""
+        d2, rows = self._faiss.search(np.ascontiguousarray(queries, dtype=np.float32), topk)
+        return d2, rows
+
+    def project(self, frames: Sequence[np.ndarray] | np.ndarray, with_frames: bool = True) -> Projection:
+        """Each frame of ``frames`` (any size, gray/RGB/RGBA) replaced by its nearest grounding state."""
+        small = resize_frames(to_rgb_frames(frames))
+        d2, neighbours = self.search(self.encoder.encode_clip(small), NEIGHBOURS)
+        rows, d2 = neighbours[:, 0], d2[:, 0]
+        sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
+        physics = self.grounding.physics(rows)
+        projection = Projection(self.grounding.states[rows], physics, rows, sims, np.ones(len(rows), bool), small,
+                                None, neighbours)
+        if with_frames:
+            projection.retrieved_frames = self.frames(rows)
+        return projection
+
+    def embed(self, states: np.ndarray) -> np.ndarray:
+        """States in the space the index searches (what :mod:`rlzero.imitate.search` compares in)."""
+        return self.encoder.encode_states(states)
+
+    def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
+        """z's of the rollout stretches the projection's neighbours fall in most often."""
+        rows = projection.neighbours if projection.neighbours is not None else projection.indices
+        return self.grounding.behaviours(rows, n)
+
+    def frames(self, rows: np.ndarray) -> np.ndarray:
+        """64x64 frames of grounding rows, rendered from their joint positions."""
+        return render_physics(self.domain, self.grounding.physics(np.asarray(rows)))

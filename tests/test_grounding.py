@@ -1,0 +1,136 @@
+"""The grounding set, the state encoder and the state index, on tiny models and data built here."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from rlzero.bfm import FBConfig, FBModel
+from rlzero.data.render import render_physics
+from rlzero.encoders import EncoderError
+from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder, stack_frames
+from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, train_state_encoder
+from rlzero.project.grounding import GroundingConfig, GroundingError, GroundingSet, Rollouts, roll_out
+from rlzero.project.state_index import StateIndex
+
+
+def tiny_model(domain: str = "walker") -> FBModel:
+    torch.manual_seed(0)
+    from rlzero.envs import get_domain
+
+    spec = get_domain(domain).spec
+    cfg = FBConfig(obs_dim=spec.state_dim, action_dim=spec.action_dim, z_dim=8, f_hidden=32, b_hidden=32,
+                   actor_hidden=32)
+    return FBModel(cfg, domain).eval()
+
+
+@pytest.fixture(scope="module")
+def rollouts() -> Rollouts:
+    model = tiny_model()
+    goals = np.random.default_rng(0).normal(size=(50, 24)).astype(np.float32)
+    return roll_out(model, GroundingConfig(episodes=3, z_every=100, batch=3, seed=1), goals)
+
+
+def test_rollouts_are_seeded_whole_episodes(rollouts):
+    assert rollouts.states.shape == (3000, 24) and rollouts.physics.shape == (3000, 18)
+    np.testing.assert_array_equal(np.bincount(rollouts.episode), [1000, 1000, 1000])
+    np.testing.assert_array_equal(rollouts.step[:1000], np.arange(1000))
+    again = roll_out(tiny_model(), GroundingConfig(episodes=3, z_every=100, batch=3, seed=1),
+                     np.random.default_rng(0).normal(size=(50, 24)).astype(np.float32))
+    np.testing.assert_array_equal(again.states, rollouts.states)
+
+
+def test_grounding_set_round_trip_and_damage(rollouts, tmp_path):
+    cfg = GroundingConfig(episodes=3)
+    gs = GroundingSet.from_rollouts(rollouts, 2, cfg, "tiny")
+    assert len(gs) == 1500 and gs.qpos.shape == (1500, 9)
+    gs.save(tmp_path / "g")
+    back = GroundingSet.load(tmp_path / "g", expected_domain="walker")
+    np.testing.assert_allclose(back.states, gs.states, rtol=1e-2, atol=1e-2)  # fp16 on disk
+    with pytest.raises(GroundingError, match="not cheetah"):
+        GroundingSet.load(tmp_path / "g", expected_domain="cheetah")
+    data = bytearray((tmp_path / "g" / "states.safetensors").read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    (tmp_path / "g" / "states.safetensors").write_bytes(bytes(data))
+    with pytest.raises(GroundingError, match="checksum"):
+        GroundingSet.load(tmp_path / "g")
+    with pytest.raises(GroundingError, match="missing"):
+        GroundingSet.load(tmp_path / "nothing")
+
+
+def test_frame_stacks_repeat_the_first_frame():
+    frames = torch.arange(4.0).view(4, 1, 1, 1).expand(4, 3, 2, 2)
+    stacks = stack_frames(frames, 3)
+    assert stacks.shape == (4, 9, 2, 2)
+    np.testing.assert_array_equal(stacks[:, ::3, 0, 0].numpy(), [[0, 0, 0], [0, 0, 1], [0, 1, 2], [1, 2, 3]])
+
+
+def test_augment_keeps_shape_range_and_changes_frames():
+    x = torch.rand(6, 9, 64, 64)
+    y = augment(x.clone(), torch.Generator().manual_seed(0))
+    assert y.shape == x.shape and y.min() >= 0 and y.max() <= 1
+    assert (y - x).abs().mean() > 0.01
+
+
+class OracleEncoder(StateEncoder):
+    """Predicts the true state of each frame (looked up by frame identity): isolates the index's logic."""
+
+    def __init__(self, cfg: StateCNNConfig, table: dict[bytes, np.ndarray]) -> None:
+        super().__init__(cfg)
+        self.table = table
+
+    def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
+        return np.stack([self.table[f.tobytes()] for f in frames])
+
+
+def _oracle_index(rollouts, rows: np.ndarray) -> tuple[StateIndex, np.ndarray]:
+    gs = GroundingSet.from_rollouts(rollouts, 1, GroundingConfig(), "tiny")
+    frames = render_physics("walker", rollouts.physics[rows])
+    states = rollouts.states
+    cfg = StateCNNConfig("walker", 24, state_mean=states.mean(0).tolist(), state_std=(states.std(0) + 1e-6).tolist(),
+                         residual=[0.5] * 24)
+    table = {f.tobytes(): rollouts.states[r] for f, r in zip(frames, rows)}
+    return StateIndex(gs, OracleEncoder(cfg, table)), frames
+
+
+def test_a_held_pose_projects_onto_itself_and_a_motion_onto_many_states(rollouts):
+    still = np.full(16, 1010)
+    moving = np.arange(1000, 1032)  # the body falls from its spawn pose: every state differs
+    index, frames = _oracle_index(rollouts, np.concatenate([still, moving]))
+    held = index.project(frames[:16], with_frames=False)
+    assert len(set(held.indices)) == 1 and held.similarities.min() > 0.999
+    np.testing.assert_allclose(held.states, rollouts.states[still], atol=1e-2)  # fp16 rounding aside
+    motion = index.project(frames[16:])
+    assert len(np.unique(motion.indices)) >= 25  # of 32 frames: a moving clip is not one pose
+    assert motion.retrieved_frames.shape == (32, 64, 64, 3)
+
+
+def test_state_encoder_learns_and_round_trips(rollouts, tmp_path):
+    cfg = TrainConfig(segments=3, segment_length=60, steps=150, batch=32, lr=2e-3, holdout=0.34,
+                      mix=RenderMix(default_quality=0.0, sizes=(64,)))
+    encoder = train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
+    # held-out residual in std units: 1.0 is predicting the mean; the CNN must do better on the visible state
+    residual = np.asarray(encoder.cfg.residual)
+    assert residual.min() < 0.8
+    back = StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="walker")
+    frames = render_physics("walker", rollouts.physics[:5])
+    np.testing.assert_allclose(back.predict(frames), encoder.predict(frames), rtol=1e-5, atol=1e-5)
+    with pytest.raises(EncoderError, match="64x64"):
+        back.predict(np.zeros((2, 32, 32, 3), np.uint8))
+    with pytest.raises(EncoderError, match="not cheetah"):
+        StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="cheetah")
+
+
+def test_search_picks_the_candidate_whose_rollout_the_target_is():
+    from rlzero.evaluate.rollout import rollout
+    from rlzero.imitate.search import SearchConfig, search_z
+
+    model = tiny_model()
+    cfg = SearchConfig(horizon=60, skip=10, seeds=1)
+    za, zb = model.sample_z(2, torch.Generator().manual_seed(3))
+    target = rollout("walker", lambda s: model.act(s, za[None]), episodes=1, seed=cfg.seed, steps=60).states[0, 11:]
+    found = search_z(model, {"a": za, "b": zb}, target, lambda s: np.asarray(s, np.float32), cfg)
+    assert found.name == "a" and found.scores["a"] < 1e-3 and found.scores["b"] > 100 * found.scores["a"]
+    with pytest.raises(ValueError, match="at least one"):
+        search_z(model, {}, target, lambda s: s, cfg)
