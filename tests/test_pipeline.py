@@ -38,7 +38,7 @@ def artefacts(tmp_path_factory):
 
     frames = Dataset.open(root / "data").frames(1200, 1232)
     write_video(root / "clip.mp4", frames, fps=10, upscale=1)
-    r = _cli("ground", "--domain", "walker", "--episodes", "2", "--segments", "2", "--steps", "20", "--run",
+    r = _cli("ground", "--domain", "walker", "--episodes", "2", "--segments", "6", "--segment-length", "40", "--steps", "20", "--run",
              str(root / "ground"), "--publish", env={"RLZERO_ARTIFACTS": str(root)})
     assert r.returncode == 0, r.stderr
     return root

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from .artifacts import (
     bfm_dir,
@@ -29,7 +30,7 @@ from .bfm import FBModel
 from .data import Dataset
 from .encoders import EncoderError
 from .envs import get_domain
-from .evaluate.video import rollout_frames, write_video
+from .evaluate.video import rollout_frames, write_strip, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
@@ -64,6 +65,7 @@ class Result:
     imagined: np.ndarray | None = None  # [T, 64, 64, 3] uint8 frames the imagination model made
     projected_onto: str = ""  # what the projection searched (the grounding set, or a frame index)
     imitation: dict = field(default_factory=dict)  # the method, and for ``search`` the candidates' scores
+    low_similarity: float | None = None  # the projector's warning threshold on the mean similarity
 
     @property
     def z(self) -> np.ndarray:
@@ -82,14 +84,20 @@ class RLZero:
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
-             encoder: str | None = None, k: int = 3, kind: str = "chunked") -> RLZero:
+             encoder: str | None = None, k: int = 3, kind: str = "chunked", threads: int | None = 1) -> RLZero:
         """The committed FB model and, by default, the grounding set searched with the state encoder.
 
         ``encoder`` names a frame encoder (pixels, efficientnet-lite0, siglip, pose) to use the paper's
         frame-stack retrieval instead, over the committed frame index or the rendered dataset
         ``index_dataset`` (which implies ``pixels`` when no encoder is named).
+
+        ``threads`` sets torch's thread count for the process (None leaves it): the request-time networks
+        are small, and with two threads on cores other jobs keep busy one request's imitation took 48-186 s
+        instead of 0.7 s; with one it took 2 s and gave the same z.
         """
         get_domain(domain)
+        if threads is not None:
+            torch.set_num_threads(threads)
         encoder = encoder or ("pixels" if index_dataset else DEFAULT_ENCODER)
         model_dir = Path(model_dir) if model_dir else bfm_dir(domain)
         if not (model_dir / "config.json").exists():
@@ -144,7 +152,7 @@ class RLZero:
             projection.retrieved_frames = self.projector.frames(projection.indices)
             timings["frames_s"] = time.perf_counter() - start
         return Result(Policy(self.model, z), projection, timings, projected_onto=self.projector.describe(),
-                      imitation=chosen)
+                      imitation=chosen, low_similarity=self.projector.low_similarity)
 
     def imitate(self, projection: Projection, method: str) -> tuple[np.ndarray, dict]:
         """z for the projected states, and what chose it (for ``search``: every candidate's score)."""
@@ -198,25 +206,47 @@ class RLZero:
         return result
 
 
-def projection_warnings(indices: np.ndarray) -> list[str]:
+STILL_CLIP = 1.0  # mean absolute change between consecutive 64x64 frames (0-255) below which a clip is still
+
+
+def clip_motion(frames: np.ndarray) -> float:
+    """Mean absolute change between consecutive frames (0-255 scale); 0 for a single frame."""
+    frames = np.asarray(frames, np.float32)
+    return float(np.abs(np.diff(frames, axis=0)).mean()) if len(frames) > 1 else 0.0
+
+
+def projection_warnings(indices: np.ndarray, frames: np.ndarray | None = None,
+                        similarities: np.ndarray | None = None, low_similarity: float | None = None) -> list[str]:
     """What a user should know about a projection before trusting its policy.
 
-    A clip whose frames all retrieve one or two dataset states (at most one per 16 frames) gives the z of
-    a pose, not of a motion: either the clip is still, or the index holds nothing close to it and its
-    nearest frames are one and the same (stickman standing, projected onto an RND index with no upright
-    frame, retrieves one crouch for all 32 frames).
+    A moving clip whose frames all retrieve one or two states (at most one per 16 frames) gives the z of a
+    pose, not of a motion: the index holds nothing close to it and its nearest states are one and the same.
+    A still clip (``frames`` barely change, see :func:`clip_motion`) rightly projects onto one pose and is
+    not flagged. A mean similarity below the projector's ``low_similarity`` says the frames look unlike the
+    domain's renders.
     """
+    warnings = []
     distinct = len(np.unique(indices))
-    if len(indices) >= 16 and distinct <= len(indices) // 16:
-        return [f"the projection mapped all {len(indices)} frames to {distinct} dataset state(s), so z imitates a "
-                "pose, not a motion; unless the video is still, the index holds nothing like it (see projection.png)"]
-    return []
+    still = frames is not None and clip_motion(frames) < STILL_CLIP
+    if len(indices) >= 16 and distinct <= len(indices) // 16 and not still:
+        warnings.append(f"the projection mapped all {len(indices)} frames of a moving clip to {distinct} state(s), so "
+                        "z imitates a pose, not a motion; the index holds nothing like it (see projection.png)")
+    if low_similarity is not None and similarities is not None and float(np.mean(similarities)) < low_similarity:
+        warnings.append(f"mean similarity {float(np.mean(similarities)):.2f} is low: the frames look unlike this "
+                        "domain's renders (another body, camera or style?), so the projected states may be wrong")
+    return warnings
+
+
+OUTPUT_FILES = ("projection.png", "behaviour.mp4", "behaviour.png", "query.mp4", "imagined.mp4", "projected.mp4",
+                "z.safetensors", "summary.json")
 
 
 def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> dict:
     """Side-by-side picture, query / imagined / projected / rollout videos, z and summary.json of one
     request; summary["outputs"] lists the files written."""
     out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUT_FILES:  # a reused folder must not keep another request's imagined or projected video
+        (out / name).unlink(missing_ok=True)
     written = ["projection.png"]
     side_by_side(result.projection, out / "projection.png")
     start = time.perf_counter()
@@ -224,9 +254,10 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     result.timings["rollout_s"] = time.perf_counter() - start
     start = time.perf_counter()
     write_video(out / "behaviour.mp4", rollout_frames(result.policy.domain, episode.physics[0]))
+    write_strip(out / "behaviour.png", result.policy.domain, episode.physics[0])
     result.timings["render_s"] = time.perf_counter() - start
     write_video(out / "query.mp4", result.projection.query_frames, fps=10)
-    written += ["behaviour.mp4", "query.mp4"]
+    written += ["behaviour.mp4", "behaviour.png", "query.mp4"]
     if result.imagined is not None:
         write_video(out / "imagined.mp4", result.imagined, fps=10)
         written.append("imagined.mp4")
@@ -245,7 +276,8 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "similarity": {"mean": float(sims.mean()), "min": float(sims.min()), "per_frame": sims.round(4).tolist()},
         "dataset_indices": result.projection.indices.tolist(),
         "distinct_states": int(len(np.unique(result.projection.indices))),
-        "warnings": projection_warnings(result.projection.indices),
+        "warnings": projection_warnings(result.projection.indices, result.projection.query_frames, sims,
+                                        result.low_similarity),
         "task": task,
         "return": float(episode.returns[0]) if task else None,
         "outputs": {name: str(out / name) for name in written},

@@ -34,11 +34,16 @@ class RenderMix:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    segments: int = 64
-    segment_length: int = 250
+    """``segments`` short windows from random episodes: many behaviours for the same render budget (64
+    windows of 250 steps overfitted: held-out error 5x the training loss on walker, no better than the
+    mean on quadruped). ``holdout``: share of episodes kept out of training entirely."""
+
+    segments: int = 400
+    segment_length: int = 50
     holdout: float = 0.1
     batch: int = 128
     lr: float = 1e-3
+    weight_decay: float = 1e-4
     steps: int = 4000
     max_minutes: float = 25.0
     seed: int = 0
@@ -58,7 +63,7 @@ def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length
         size = int(rng.choice(mix.sizes))
         out[i] = resize_frames(render_physics(domain, physics[start : start + length], size, quality == "fast"))
         settings.append({"quality": quality, "size": size})
-        if progress and (i + 1) % 10 == 0:
+        if progress and (i + 1) % 50 == 0:
             print(f"render {domain}: {i + 1}/{len(starts)} segments", flush=True)
     return out, settings
 
@@ -93,29 +98,36 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     rng = np.random.default_rng(cfg.seed)
     length = int(rollouts.step.max()) + 1
     episodes = np.unique(rollouts.episode)
-    chosen = rng.choice(episodes, size=min(cfg.segments, len(episodes)), replace=False)
-    starts = np.sort(chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen)))
-    cache = out / "frames.npy"
-    if cache.exists():
+    held_episodes = rng.choice(episodes, size=max(1, int(round(cfg.holdout * len(episodes)))), replace=False)
+    chosen = rng.choice(episodes, size=cfg.segments, replace=cfg.segments > len(episodes))
+    starts = chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen))
+    order = np.lexsort((starts,))
+    chosen, starts = chosen[order], starts[order]
+    cache, cache_meta = out / "frames.npy", out / "frames.json"
+    cached = json.loads(cache_meta.read_text()) if cache.exists() and cache_meta.exists() else {}
+    if cached.get("starts") == starts.tolist() and cached.get("length") == cfg.segment_length:
         frames = np.load(cache, allow_pickle=False)
-        settings = json.loads((out / "frames.json").read_text())["settings"]
+        settings = cached["settings"]
     else:
         frames, settings = render_segments(domain, rollouts.physics, starts, cfg.segment_length, cfg.mix, cfg.seed,
                                            progress)
         np.save(out / "frames.tmp.npy", frames)
         (out / "frames.tmp.npy").replace(cache)
-        atomic_write_text(out / "frames.json", json.dumps({"starts": starts.tolist(), "settings": settings}))
+        atomic_write_text(cache_meta, json.dumps({"starts": starts.tolist(), "length": cfg.segment_length,
+                                                 "settings": settings}))
     idx = starts[:, None] + np.arange(cfg.segment_length)[None]
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
     net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], state_mean=mean.tolist(), state_std=std.tolist())
     net = StateCNN(net_cfg)
-    n_hold = max(1, int(round(cfg.holdout * len(starts))))
-    order = rng.permutation(len(starts))
-    hold, train = order[:n_hold], order[n_hold:]
+    held = np.isin(chosen, held_episodes)
+    hold, train = np.flatnonzero(held), np.flatnonzero(~held)
+    if len(hold) == 0 or len(train) == 0:
+        raise ValueError(f"{cfg.segments} segments leave no {'held-out' if len(hold) == 0 else 'training'} "
+                         "segment; use more segments or another holdout share")
     y = torch.from_numpy((targets - mean) / std).float()
     gen = torch.Generator().manual_seed(cfg.seed)
-    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
     log = []
     begin = time.perf_counter()
@@ -142,7 +154,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     net_cfg.residual = residual.tolist()
     encoder = StateEncoder(net_cfg, net)
     encoder.training = {"config": asdict(cfg), "steps": step + 1, "minutes": round((time.perf_counter() - begin) / 60, 1),
-                "train_segments": len(train), "held_out_segments": n_hold, "final_loss": log[-1]["loss"],
+                "train_segments": len(train), "held_out_segments": len(hold), "held_out_episodes": len(held_episodes), "final_loss": log[-1]["loss"],
                 "held_out_mse": float((residual**2).mean()),
                 "render_settings": {f"{s['quality']}-{s['size']}": sum(1 for r in settings if r == s)
                                     for s in settings}}

@@ -27,3 +27,18 @@ def write_video(path: str | Path, frames: np.ndarray, fps: int = 20, upscale: in
         else:
             imageio.mimwrite(tmp, big, format="FFMPEG", fps=fps, macro_block_size=1)
     return path
+
+
+def write_strip(path: str | Path, domain: str, physics: np.ndarray, frames: int = 10, upscale: int = 2) -> Path:
+    """A png of ``frames`` frames evenly spaced over a whole episode's physics states (first to last step),
+    side by side: the behaviour at a glance, including the second half the video leaves out."""
+    import imageio.v3 as iio
+
+    steps = np.linspace(0, len(physics) - 1, frames).round().astype(int)
+    shots = render_physics(domain, physics[steps])
+    strip = np.concatenate(list(np.repeat(np.repeat(shots, upscale, axis=1), upscale, axis=2)), axis=1)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, strip, extension=".png")
+    return path

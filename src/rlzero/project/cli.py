@@ -136,7 +136,8 @@ def ground(
     episodes: int = typer.Option(200, help="rollouts of 1000 steps"),
     z_every: int = typer.Option(250, help="steps between z switches"),
     stride: int = typer.Option(2, help="keep every stride-th step in the published set"),
-    segments: int = typer.Option(64, help="rendered 250-step segments the state encoder trains on"),
+    segments: int = typer.Option(400, help="rendered segments the state encoder trains on"),
+    segment_length: int = typer.Option(50, help="steps per rendered segment"),
     steps: int = typer.Option(4000, help="state encoder updates"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
@@ -153,13 +154,13 @@ def ground(
 
     if domain not in DOMAINS:
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
-    if min(episodes, z_every, stride, segments, steps) < 1:
-        fail("--episodes, --z-every, --stride, --segments and --steps must be positive")
+    if min(episodes, z_every, stride, segments, segment_length, steps) < 1:
+        fail("--episodes, --z-every, --stride, --segments, --segment-length and --steps must be positive")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
-                          train=TrainConfig(segments=segments, steps=steps, seed=seed), stride=stride,
+                          train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed), stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, ValueError, OSError) as exc:
         fail(str(exc))

@@ -94,6 +94,8 @@ class FrameIndexProjector:
     """The paper's frame-stack retrieval (pixels, EfficientNet-Lite0, SigLIP, pose) behind the interface
     :class:`rlzero.project.state_index.StateIndex` has: ``project(frames)`` and ``frames(rows)``."""
 
+    low_similarity = None  # cosines of frame embeddings: no calibrated threshold
+
     def __init__(self, index: ProjectionIndex) -> None:
         self.index = index
         # built once: rebuilding per request (EfficientNet, SigLIP load weights) would dominate latency

@@ -31,6 +31,8 @@ class StateIndex:
     """The grounding set of one domain, searched with its state encoder's predictions."""
 
     name = ENCODER_NAME
+    #: mean similarity below which the frames look like nothing the encoder trained on (warned about)
+    low_similarity = 0.3
 
     def __init__(self, grounding: GroundingSet, encoder: StateEncoder) -> None:
         import faiss
