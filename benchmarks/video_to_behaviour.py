@@ -79,7 +79,8 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
         row["minutes"] = (time.perf_counter() - t0) / 60
         rows[task] = row
     return {"tasks": rows, "command": f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes "
-            f"{args.episodes} --condition {args.condition} --seed {args.seed}"}
+            f"{args.episodes} --condition {args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
+            f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"}
 
 
 def markdown(results: dict, condition: str) -> str:
@@ -109,10 +110,11 @@ def main() -> None:
     p.add_argument("--condition", choices=list(CONDITIONS), default="ours-64")
     p.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--name", default="video_to_behaviour", help="result file stem (a held-out rerun: its own)")
     args = p.parse_args()
     torch.set_num_threads(1)
     fresh = {d: evaluate(d, args) for d in args.domains}
-    stem = "video_to_behaviour" + ("" if args.condition == "ours-64" else f"_{args.condition}")
+    stem = args.name + ("" if args.condition == "ours-64" else f"_{args.condition}")
     path = args.out / f"{stem}.json"
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
     args.out.mkdir(parents=True, exist_ok=True)
