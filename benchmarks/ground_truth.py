@@ -11,7 +11,7 @@ policy that shares nothing with RLZero or the baselines: ``rlzero collect --doma
 --out data/D-T`` (``--expert-root`` keeps such replays apart from the FB training data). ``--expert
 dataset`` cuts it from held-out episodes of the reward-free data instead.
 
-* RLZero: ``RLZero.load(domain).from_video(frames, method=...)``: project onto the committed index, imitate
+* RLZero: ``RLZero.load(domain, encoder="pixels").from_video(frames, method=...)``: project onto the committed frame index, imitate
   with the Theorem 1 discriminator (``rlzero_disc``, the default) or the paper's closed form (``rlzero``).
 * TD3 (TD3+BC) and IQL: trained on the dataset steps with stored embeddings of ``--reward-encoder``; each
   step is rewarded by the cosine of its next frame stack with the clip's mean stack embedding, standardised.
@@ -149,12 +149,12 @@ def evaluate(domain: str, task: str, policy, dm: DMReward, seed: int, episodes: 
 
 
 def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
-    rz = RLZero.load(domain)
+    rz = RLZero.load(domain, encoder="pixels")  # this benchmark measures the frame index
     source = Dataset.open(args.data_root / f"{domain}-rnd")
     emb = open_embeddings(source, args.reward_encoder)
     encoder = embedding_encoder(emb)
     data = embedded_transitions(emb)
-    index_episodes = episodes_in(source, rz.index.dataset)
+    index_episodes = episodes_in(source, rz.projector.index.dataset)
     train_episodes = list(emb.meta.episodes)
     configs = {"td3": td3_config(args.preset), "iql": iql_config(args.preset), "smodice": smodice_config(args.preset)}
     if args.steps:
@@ -162,12 +162,12 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
     model_crc = file_crc(bfm_dir(domain) / "model.safetensors")
     states = source.load(keys=("state",))["state"]
     dm_states = states[np.random.default_rng(0).choice(len(states), min(len(states), DM_STATES), replace=False)]
-    print(f"{domain}: RLZero index holds {index_held(index_episodes, rz.index.dataset.num_episodes)} of {source.root}; "
+    print(f"{domain}: RLZero index holds {index_held(index_episodes, rz.projector.index.dataset.num_episodes)} of {source.root}; "
           f"baselines train on {len(data)} steps ({len(train_episodes)} episodes with {emb.meta.spec} embeddings)")
     fb_training = rz.model.provenance
     fb_data = sorted({f"{d['name']} ({d['explorer']})" for stretch in fb_training.get("data", [])
                       if isinstance(stretch["datasets"], list) for d in stretch["datasets"]})
-    out = {"index_episodes": index_episodes, "index_episodes_total": rz.index.dataset.num_episodes,
+    out = {"index_episodes": index_episodes, "index_episodes_total": rz.projector.index.dataset.num_episodes,
            "fb_steps": fb_training.get("steps"),
            "fb_data": fb_data or ["not recorded"], "train_episodes": train_episodes, "train_steps": len(data),
            "reward_encoder": emb.meta.spec, "configs": {m: dataclasses.asdict(c) for m, c in configs.items()},
@@ -189,12 +189,12 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache) -> dict:
         print(f"{domain}/{task}: clip = episode {clip.episode} steps {clip.start}..{clip.start + clip.length - 1}, "
               f"mean reward {clip.mean_reward:.3f}")
         t, c = time.perf_counter(), time.process_time()
-        projection = project_video(frames, rz.index, with_frames=False)
+        projection = project_video(frames, rz.projector.index, with_frames=False)
         projection_s = (time.perf_counter() - t, time.process_time() - c)
         dm = DMReward.fit(projection.states, dm_states, seed=0)
         common = [clip.summary(), args.episodes, projection.indices.tolist(), source.manifest.checksums]
         fingerprints = {
-            **{m: crc([common, m, rz.index.embeddings.meta.fingerprint, model_crc]) for m in RLZERO},
+            **{m: crc([common, m, rz.projector.index.embeddings.meta.fingerprint, model_crc]) for m in RLZERO},
             **{m: crc([common, m, dataclasses.asdict(configs[m]), emb.meta.spec, emb.meta.fingerprint])
                for m in BASELINES},
         }

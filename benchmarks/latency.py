@@ -75,8 +75,8 @@ def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: 
     start = time.perf_counter()
     rz = RLZero.load(ds.domain, index_dataset=ds.root, encoder=encoder.key, kind=kind)
     load_s = time.perf_counter() - start
-    rows = rz.index.embeddings.meta.num_rows
-    print(f"{kind}: index of {rows:,} frames ({len(rz.index.embeddings.meta.episodes)} episodes), "
+    rows = rz.projector.index.embeddings.meta.num_rows
+    print(f"{kind}: index of {rows:,} frames ({len(rz.projector.index.embeddings.meta.episodes)} episodes), "
           f"built/reused in {build_s:.1f} s, artefacts loaded in {load_s:.2f} s")
     first = rz.from_video(video).timings
     runs = []
@@ -107,7 +107,7 @@ def bench_kind(ds: Dataset, encoder_name: str, kind: str, video: Path, repeats: 
         prompt_result = {"status": "ok", "seconds": time.perf_counter() - start}
     except ArtefactError as exc:
         prompt_result = {"status": "pending", "reason": str(exc)}
-    return {"kind": kind, "encoder_spec": encoder.spec, "index_rows": rows, "episodes": len(rz.index.embeddings.meta.episodes),
+    return {"kind": kind, "encoder_spec": encoder.spec, "index_rows": rows, "episodes": len(rz.projector.index.embeddings.meta.episodes),
             "index_build_or_reuse_s": round(build_s, 2), "cold_load_s": round(load_s, 3),
             "first_request_s": {k.removesuffix("_s"): round(v, 4) for k, v in first.items()},
             "stages_s": {k: {m: round(v, 4) for m, v in s.items()} for k, s in stages.items()},

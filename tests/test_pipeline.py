@@ -91,7 +91,7 @@ def test_imitate_command_writes_every_output(artefacts, tmp_path):
     assert 0 <= summary["return"] <= 1000
     assert summary["distinct_states"] == len(set(summary["dataset_indices"]))
     assert "state-cnn" in summary["projected_onto"]  # the default: the grounding set, no frames needed
-    assert summary["imitation"]["method"] == "discriminator"
+    assert summary["imitation"]["method"] == "closed_form"
 
 
 def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
@@ -104,15 +104,21 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
     assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
-def test_a_collapsed_projection_is_flagged():
+def test_a_collapsed_projection_is_flagged_unless_the_clip_is_still():
     from rlzero.pipeline import projection_warnings
 
-    (warning,) = projection_warnings(np.full(32, 7))
-    assert "all 32 frames to 1 dataset state" in warning
-    assert projection_warnings(np.array([3] * 16 + [9] * 16))
-    assert not projection_warnings(np.array([3] * 15 + [9] * 15 + [11, 12]))  # 4 states for 32 frames
-    assert not projection_warnings(np.full(8, 7))  # too short a clip to tell
-    assert not projection_warnings(np.arange(32))
+    moving = np.random.default_rng(0).integers(0, 255, (32, 8, 8, 3)).astype(np.uint8)
+    still = np.repeat(moving[:1], 32, axis=0)
+    (warning,) = projection_warnings(np.full(32, 7), moving)
+    assert "all 32 frames of a moving clip to 1 state" in warning
+    assert not projection_warnings(np.full(32, 7), still)  # a still clip rightly lands on one pose
+    assert projection_warnings(np.array([3] * 16 + [9] * 16), moving)
+    assert not projection_warnings(np.array([3] * 15 + [9] * 15 + [11, 12]), moving)  # 4 states for 32 frames
+    assert not projection_warnings(np.full(8, 7), moving[:8])  # too short a clip to tell
+    assert not projection_warnings(np.arange(32), moving)
+    (low,) = projection_warnings(np.arange(32), moving, np.full(32, 0.1), low_similarity=0.3)
+    assert "mean similarity 0.10 is low" in low
+    assert not projection_warnings(np.arange(32), moving, np.full(32, 0.1), low_similarity=None)
 
 
 def test_clear_errors(artefacts, tmp_path):

@@ -318,8 +318,9 @@ def imitate(
     domain: str = typer.Option(...),
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option(DEFAULT_METHOD, help="discriminator (Theorem 1; why it is the default: "
-                               "rlzero.imitate) or closed_form (the paper's)"),
+    method: str = typer.Option(DEFAULT_METHOD, help="closed_form (the paper's; why it is the default: "
+                               "rlzero.imitate), discriminator (Theorem 1) or search (candidate z's tried in "
+                               "short simulated rollouts)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
@@ -342,7 +343,7 @@ def prompt(
     out: Path = typer.Option(Path("outputs/prompt"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
     method: str = typer.Option(IMAGINED_METHOD, help="closed_form (the paper's; why it is the default for "
-                               "imagined clips: rlzero.imitate) or discriminator (Theorem 1)"),
+                               "imagined clips: rlzero.imitate), discriminator (Theorem 1) or search"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),

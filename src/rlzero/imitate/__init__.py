@@ -3,21 +3,19 @@
 RLZero's closed form matches the state distribution of the projected states: z = normalise(mean B(s)).
 The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and uses z = E_rho[nu B].
 
-The discriminator is the default. With the committed walker model and a task agent's clip, it earns 877 / 359 /
-120 on stand / walk / run against the closed form's 472 / 30 / 98 (benchmarks/results/ground_truth.md). Imitating
-the models' own rollouts (imitation.md), it is as good or better on 10 of 14 tasks; it loses walker flip, stickman
-walk and cheetah's two backward tasks, and wins cheetah walk 2.12 to 0.03 of the demonstration. It costs
-about 0.7 s of classifier training per request. The paper's closed form stays one argument away:
-``method="closed_form"``.
+The closed form is the default, as in the paper. On clips of the models' own reward-inference behaviour,
+projected onto the grounding set with the state encoder (benchmarks/results/video_to_behaviour.md, 9 tasks
+over the four domains, 5 episodes each), the mean fraction of reward inference's return was 0.561 for the
+closed form, 0.559 for the discriminator and 0.531 for ``search`` (:mod:`rlzero.imitate.search`): a tie
+between the first two, so the cheaper one (1 ms against ~0.7 s of classifier training) is the default; the
+rule was fixed before the numbers were seen. Per domain the picture differs, which is why all three stay
+one argument away: the discriminator on walker walk earned 0.93 (closed form 0.53), the closed form on
+quadruped stand 0.93 (discriminator 0.28), search on stickman stand 1.02 (closed form 0.55). The held-out
+rerun (other clip and episode seeds) is video_to_behaviour_heldout.md.
 
-Imagined clips are the exception, and default to the closed form (``IMAGINED_METHOD``). On held-out
-walker expert clips (benchmarks/results/imagine_chain_walker.md, 2 episodes x 6 windows), the clip
-the video model imagines earns 497 / 238 on stand / walk imitated in closed form, 413 / 99 with the
-discriminator, although the discriminator does better on the expert clips themselves (646 / 360 against
-500 / 299); on two other expert episodes (imagine_chain_walker_seed900.md) 331 / 181 against 330 / 77.
-An imagined clip is a blur of the poses its embedding allows, so its projection is a spread
-of near misses: the mean of B averages them, while a classifier trained to separate those 32 states
-from the data weights a few of them.
+Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
+(benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
+earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
 """
 
 from __future__ import annotations
@@ -30,7 +28,7 @@ from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
 
 METHODS = ("closed_form", "discriminator", "search")
-DEFAULT_METHOD = "discriminator"
+DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 
 

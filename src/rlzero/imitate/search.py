@@ -1,16 +1,19 @@
 """Selecting z by a short simulated look: which candidate's behaviour matches the projected states?
 
-FB's closed form and the discriminator each give one z, and on walker a z for one pose is a lottery:
-z = mean B of a wide stance drops the walker into a split, as do goal z's of the stance's neighbours,
-while the z under which a rollout of the grounding set held that stance keeps it from some starts but
-not others. So several candidates are proposed (the closed form, the discriminator, the z's of the
-rollout stretches the projection landed in, goal z's of the projected states) and each is rolled out in
-the simulator for ``horizon`` steps from seeded resets, with no reward and no training. A candidate's
+FB's closed form and the discriminator each give one z, and a z for one pose is a lottery: with an earlier
+state encoder, z = mean B of the walker demo's wide stance dropped the walker into a split, as did goal z's
+of the stance's neighbours, while the z under which a grounding rollout held that stance kept it from some
+starts but not others. So several candidates are proposed (the closed form, the z's of the rollout
+stretches the projection landed in, goal z's of the most often projected states;
+:meth:`rlzero.pipeline.RLZero.imitate`) and each is rolled out in the simulator for ``horizon`` steps from
+seeded resets, with no reward and no training. A candidate's
 score is the symmetric Chamfer distance, in the projection's scaled state space, between its states
 (after the first ``skip`` steps) and the projected states: the rollout must stay near the clip's states
 and visit all of them, so one pose of a walk does not win. The lowest score is kept.
 
-It costs ``candidates x seeds x horizon`` simulated steps, batched (8 x 1 x 200 here: ~0.5 s on walker).
+It costs ``candidates x seeds x horizon`` simulated steps, batched: about 7 x 4 x 200 on walker, 5.5 s on
+idle cores and 7 s on busy ones (benchmarks/results/request_latency.md), against 0.2 s for the closed form.
+What it earns is in :mod:`rlzero.imitate`.
 """
 
 from __future__ import annotations
