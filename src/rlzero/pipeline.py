@@ -222,8 +222,7 @@ def projection_warnings(indices: np.ndarray, frames: np.ndarray | None = None,
     A moving clip whose frames all retrieve one or two states (at most one per 16 frames) gives the z of a
     pose, not of a motion: the index holds nothing close to it and its nearest states are one and the same.
     A still clip (``frames`` barely change, see :func:`clip_motion`) rightly projects onto one pose and is
-    not flagged. A mean similarity below the projector's ``low_similarity`` says the frames look unlike the
-    domain's renders.
+    not flagged. A mean similarity below the projector's ``low_similarity`` says the index holds nothing close.
     """
     warnings = []
     distinct = len(np.unique(indices))
@@ -232,8 +231,9 @@ def projection_warnings(indices: np.ndarray, frames: np.ndarray | None = None,
         warnings.append(f"the projection mapped all {len(indices)} frames of a moving clip to {distinct} state(s), so "
                         "z imitates a pose, not a motion; the index holds nothing like it (see projection.png)")
     if low_similarity is not None and similarities is not None and float(np.mean(similarities)) < low_similarity:
-        warnings.append(f"mean similarity {float(np.mean(similarities)):.2f} is low: the frames look unlike this "
-                        "domain's renders (another body, camera or style?), so the projected states may be wrong")
+        warnings.append(f"mean similarity {float(np.mean(similarities)):.2f} is low: the index holds nothing close to "
+                        "what the frames show (a motion it lacks, or another body, camera or style), so the "
+                        "projected states may be far from the clip's")
     return warnings
 
 

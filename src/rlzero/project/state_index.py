@@ -31,8 +31,9 @@ class StateIndex:
     """The grounding set of one domain, searched with its state encoder's predictions."""
 
     name = ENCODER_NAME
-    #: mean similarity below which the frames look like nothing the encoder trained on (warned about)
-    low_similarity = 0.3
+    #: mean similarity below which a clip is warned about: held-out in-domain clips scored 0.26-0.99
+    #: (cheetah's fast runs lowest, benchmarks/results/grounding_quality.json)
+    low_similarity = 0.2
 
     def __init__(self, grounding: GroundingSet, encoder: StateEncoder) -> None:
         import faiss
