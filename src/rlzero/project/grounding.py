@@ -9,7 +9,9 @@ The states are those the domain's FB model reaches: rollouts of pi_z with z swit
 ``z_every`` steps, half drawn uniformly on the sqrt(d) sphere and half goal z's B(s) of states of the
 model's reward-free training sample (``inference.safetensors``), the two halves FB trains on. No task
 reward is used. A video is thereby grounded in states the policy can actually reach, which is what the
-imitation step needs; the RND data it was trained on contains falls and flails no z returns to.
+imitation step needs; the RND data the model trained on would be the paper's choice, but it is 1M steps
+per domain that must be collected again on a fresh machine (~70 min of one core each), while a set of
+rollouts takes ~2 min. Its weak point is coverage: few states of fast running (docs/results.md).
 
 One seeded command remakes a set (``rlzero ground --domain walker --seed 0``); the committed copy keeps
 every ``stride``-th step in fp16 with the joint positions for rendering the picture.
@@ -28,6 +30,8 @@ from safetensors import SafetensorError
 from safetensors.numpy import load_file
 
 from ..bfm import FBModel
+from ..encoders.state_cnn import StateEncoder
+from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
 from ..envs import get_domain, make
 from ..files import atomic_write_text, save_tensors
 
@@ -196,9 +200,9 @@ class GroundingSet:
             t = load_file(str(states_path))
         except (SafetensorError, OSError) as err:
             raise GroundingError(f"{states_path}: unreadable: {err}") from err
+        domain = str(meta["domain"])
         meta = {k: v for k, v in meta.items() if k not in ("format", "version", "domain", "rows", "sha256")}
-        return cls(str(expected_domain or json.loads(meta_path.read_text())["domain"]),
-                   t["states"].astype(np.float32), t["qpos"].astype(np.float32), t["episode"],
+        return cls(domain, t["states"].astype(np.float32), t["qpos"].astype(np.float32), t["episode"],
                    t["step"].astype(np.int32), t["segment"], t["z"].astype(np.float32), meta)
 
     def behaviours(self, rows: np.ndarray, n: int) -> dict[str, np.ndarray]:
@@ -213,7 +217,18 @@ class GroundingSet:
         return physics_from_qpos(self.domain, self.qpos[rows])
 
 
-def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train=None,
+def _describe_model(model_dir: Path) -> str:
+    """The FB model a set was rolled out with: its folder (relative to the artefacts when inside them) and
+    the sha256 of its weights."""
+    from ..artifacts import artifacts_root
+
+    weights = _sha256(model_dir / "model.safetensors")[:16]
+    where = model_dir.resolve()
+    root = artifacts_root().resolve()
+    return f"{where.relative_to(root) if where.is_relative_to(root) else where} (weights sha256 {weights}...)"
+
+
+def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train: TrainConfig | None = None,
           stride: int = 2, model_dir: str | Path | None = None, publish: str | Path | None = None,
           progress: bool = True) -> GroundingSet:
     """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), the state encoder
@@ -221,8 +236,6 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
     an interrupted build resumes. ``publish``: also write the set and encoder under that artefact root.
     """
     from ..artifacts import bfm_dir
-    from ..encoders.state_cnn import StateEncoder
-    from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
     from ..evaluate.zero_shot import INFERENCE_FILE, InferenceData
 
     run = Path(run)
@@ -240,9 +253,9 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
         encoder = StateEncoder.load(encoder_path, expected_domain=domain)
     else:
         encoder = train_state_encoder(rollouts, train or TrainConfig(), run, progress=progress)
-    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, str(model_dir))
+    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
         grounding.save(root / "grounding")
-        encoder.save(root / "state_encoder", getattr(encoder, "training", None))
+        encoder.save(root / "state_encoder", encoder.training)
     return grounding
