@@ -44,7 +44,7 @@ from .project.state_index import ENCODER_NAME, StateIndex
 
 #: The learned state encoder over the grounding set: on held-out clips of every domain it projects
 #: closer to the true states than frame retrieval on the committed frame index
-#: (benchmarks/results/projection_quality.md). ``encoder="pixels"`` etc. select the paper's frame-stack
+#: (benchmarks/results/grounding_quality.md). ``encoder="pixels"`` etc. select the paper's frame-stack
 #: retrieval, on the committed frame index or any rendered dataset (``index_dataset``).
 DEFAULT_ENCODER = ENCODER_NAME
 Projector = StateIndex | FrameIndexProjector
@@ -160,10 +160,9 @@ class RLZero:
             return infer_z(self.model, projection.states, method, self.dataset_states), {"method": method}
         candidates = {"closed form": infer_z(self.model, projection.states, "closed_form")}
         candidates.update(self.projector.candidates(projection))
-        rows, counts = np.unique(projection.indices, return_counts=True)
-        for row in rows[np.argsort(-counts, kind="stable")[:GOAL_CANDIDATES]]:
-            candidates[f"goal z (state {int(row)})"] = self.model.goal_inference(projection.states[
-                int(np.flatnonzero(projection.indices == row)[0])])
+        rows, first, counts = np.unique(projection.indices, return_index=True, return_counts=True)
+        for j in np.argsort(-counts, kind="stable")[:GOAL_CANDIDATES]:
+            candidates[f"goal z (state {int(rows[j])})"] = self.model.goal_inference(projection.states[first[j]])
         found = search_z(self.model, candidates, projection.states, self.projector.embed)
         return found.z, {"method": method, "chosen": found.name,
                          "scores": {k: round(v, 3) for k, v in found.scores.items()}}

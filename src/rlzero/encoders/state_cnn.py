@@ -25,7 +25,7 @@ import torch
 from torch import nn
 
 from ..files import read_model_folder, load_model_weights, save_model_folder
-from .base import EncoderError, check_frames
+from .base import EncoderError, check_frames, resize_batch
 
 FORMAT = "rlzero-state-cnn"
 FORMAT_VERSION = 1
@@ -74,15 +74,15 @@ class StateCNN(nn.Module):
         return self.head(self.conv(x))
 
 
+def stack_indices(t: torch.Tensor, k: int) -> torch.Tensor:
+    """(N,) frame positions -> (N, k): the k positions ending at each, oldest first, clamped at 0 (the
+    first frame repeated where history is short)."""
+    return (t[:, None] + torch.arange(-(k - 1), 1)[None]).clamp(min=0)
+
+
 def stack_frames(frames: torch.Tensor, k: int) -> torch.Tensor:
     """(T, 3, H, W) -> (T, 3k, H, W): the k frames ending at each t, oldest first, the first repeated."""
-    idx = torch.arange(len(frames))[:, None] + torch.arange(-(k - 1), 1)[None]
-    return frames[idx.clamp(min=0)].flatten(1, 2)
-
-
-def frames_to_tensor(frames: np.ndarray) -> torch.Tensor:
-    """uint8 (T, H, W, 3) -> float (T, 3, H, W) in [0, 1]."""
-    return torch.from_numpy(np.ascontiguousarray(frames)).permute(0, 3, 1, 2).float().div_(255.0)
+    return frames[stack_indices(torch.arange(len(frames)), k)].flatten(1, 2)
 
 
 class StateEncoder:
@@ -113,7 +113,7 @@ class StateEncoder:
         if frames.shape[1:3] != (self.cfg.size, self.cfg.size):
             raise EncoderError(f"the state encoder reads {self.cfg.size}x{self.cfg.size} frames, got {frames.shape[1:3]}; "
                                "resize them with rlzero.project.video.resize_frames")
-        stacks = stack_frames(frames_to_tensor(frames), self.cfg.k)
+        stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k)
         out = torch.cat([self.net(stacks[i : i + batch]) for i in range(0, len(stacks), batch)]).numpy()
         return out * np.asarray(self.cfg.state_std, np.float32) + self._mean
 
@@ -121,16 +121,17 @@ class StateEncoder:
         """A clip's frames in the scaled space (T, state_dim)."""
         return self.encode_states(self.predict(frames))
 
-    def save(self, folder: str | os.PathLike, training: dict[str, Any] | None = None) -> Path:
+    def save(self, folder: str | os.PathLike) -> Path:
+        """``config.json`` (with the ``training`` record) + ``model.safetensors``, each written atomically."""
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "domain": self.cfg.domain,
-                "config": asdict(self.cfg), "training": training or {}}
+                "config": asdict(self.cfg), "training": self.training}
         return save_model_folder(folder, meta, self.net)
 
     @classmethod
     def load(cls, folder: str | os.PathLike, expected_domain: str | None = None) -> StateEncoder:
         meta, cfg = read_model_folder(folder, fmt=FORMAT, version=FORMAT_VERSION, error=EncoderError,
                                       what="state encoder", parse=lambda m: StateCNNConfig.from_dict(m["config"]),
-                                      hint="train one with `rlzero train-state-encoder --domain DOMAIN`")
+                                      hint="make one with `rlzero ground --domain DOMAIN --publish`")
         if expected_domain is not None and cfg.domain != expected_domain:
             raise EncoderError(f"{Path(folder) / 'config.json'}: a {cfg.domain} state encoder, not {expected_domain}")
         net = StateCNN(cfg)

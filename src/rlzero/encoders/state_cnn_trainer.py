@@ -3,15 +3,16 @@
 A user's clip is not rendered like our dataset: dm_control's default quality has shadows and
 multisampling, and a clip may be 64 to 480 px, or re-encoded with other colours. So every training
 segment is rendered with a setting drawn from ``RenderMix`` (fast or default quality, a size, then the
-same centre-crop-and-resize every query goes through), and every stack gets the same random colour,
-crop and noise jitter on its k frames. 10% of the segments are held out: they measure the residual error
-per state dimension that scales the search space (:mod:`rlzero.encoders.state_cnn`).
+same centre-crop-and-resize every query goes through), and every stack gets the same random colour
+and crop jitter on its k frames. The segments of 10% of the episodes are held out: they measure the
+residual error per state dimension that scales the search space (:mod:`rlzero.encoders.state_cnn`).
 """
 
 from __future__ import annotations
 
 import json
 import time
+from collections import Counter
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -21,7 +22,8 @@ import torch.nn.functional as F
 
 from ..data.render import render_physics
 from ..files import atomic_write_text
-from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, frames_to_tensor, stack_frames
+from .base import resize_batch
+from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
 
 
 @dataclass(frozen=True)
@@ -135,7 +137,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     for step in range(cfg.steps):
         seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
         t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
-        ts = (t[:, None] + torch.arange(-(k - 1), 1)[None]).clamp(min=0)
+        ts = stack_indices(t, k)
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
         x = augment(x.flatten(1, 2), gen)
         loss = F.mse_loss(net(x), y[seg, t])
@@ -156,9 +158,8 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     encoder.training = {"config": asdict(cfg), "steps": step + 1, "minutes": round((time.perf_counter() - begin) / 60, 1),
                 "train_segments": len(train), "held_out_segments": len(hold), "held_out_episodes": len(held_episodes), "final_loss": log[-1]["loss"],
                 "held_out_mse": float((residual**2).mean()),
-                "render_settings": {f"{s['quality']}-{s['size']}": sum(1 for r in settings if r == s)
-                                    for s in settings}}
-    encoder.save(out / "encoder", encoder.training)
+                "render_settings": dict(Counter(f"{s['quality']}-{s['size']}" for s in settings))}
+    encoder.save(out / "encoder")
     atomic_write_text(out / "train_log.json", json.dumps(log))
     return encoder
 
@@ -168,5 +169,5 @@ def held_out_residual(net: StateCNN, frames: np.ndarray, targets: torch.Tensor, 
     """RMS error per state dimension (standardised units) over held-out segments, unaugmented."""
     errs = []
     for seg, y in zip(frames, targets):
-        errs.append((net(stack_frames(frames_to_tensor(seg), k)) - y).pow(2))
+        errs.append((net(stack_frames(resize_batch(seg, seg.shape[1]), k)) - y).pow(2))
     return torch.cat(errs).mean(0).sqrt().numpy()

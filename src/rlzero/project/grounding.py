@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import asdict, dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -124,15 +125,6 @@ def qpos_dim(domain: str) -> int:
     return int(make(domain).physics.model.nq)
 
 
-def physics_from_qpos(domain: str, qpos: np.ndarray) -> np.ndarray:
-    """Full physics states (velocities zero) from joint positions: enough to render a pose."""
-    env = make(domain)
-    size = env.physics_state().shape[0]
-    out = np.zeros((len(qpos), size))
-    out[:, : qpos.shape[1]] = qpos
-    return out
-
-
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -212,9 +204,17 @@ class GroundingSet:
         top = segments[np.argsort(-counts, kind="stable")[:n]]
         return {f"retrieved z (stretch {int(s)})": self.z[s] for s in top}
 
+    @cached_property
+    def physics_size(self) -> int:
+        """Length of the domain's full physics state (built once: an environment costs ~80 ms)."""
+        return int(make(self.domain).physics_state().shape[0])
+
     def physics(self, rows: np.ndarray) -> np.ndarray:
         """Physics states of ``rows`` (velocities zero), for rendering the retrieved poses."""
-        return physics_from_qpos(self.domain, self.qpos[rows])
+        qpos = self.qpos[np.asarray(rows)]
+        out = np.zeros((len(qpos), self.physics_size))
+        out[:, : qpos.shape[1]] = qpos
+        return out
 
 
 def _describe_model(model_dir: Path) -> str:
@@ -257,5 +257,5 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
     if publish is not None:
         root = Path(publish) / domain
         grounding.save(root / "grounding")
-        encoder.save(root / "state_encoder", encoder.training)
+        encoder.save(root / "state_encoder")
     return grounding

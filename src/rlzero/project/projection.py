@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -119,12 +120,15 @@ class FrameIndexProjector:
     def frames(self, rows: np.ndarray) -> np.ndarray | None:
         return retrieved_frames(self.index, rows)
 
+    @cached_property
+    def _state_stats(self) -> tuple[np.ndarray, np.ndarray]:
+        states = self.index.dataset.load(keys=("state",))["state"]
+        return states.mean(0), states.std(0) + 1e-6
+
     def embed(self, states: np.ndarray) -> np.ndarray:
         """Standardised states (by the index's own): the space :mod:`rlzero.imitate.search` compares in."""
-        if not hasattr(self, "_stats"):
-            all_states = self.index.dataset.load(keys=("state",))["state"]
-            self._stats = all_states.mean(0), all_states.std(0) + 1e-6
-        return ((np.asarray(states, np.float32) - self._stats[0]) / self._stats[1]).astype(np.float32)
+        mean, std = self._state_stats
+        return ((np.asarray(states, np.float32) - mean) / std).astype(np.float32)
 
     def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
         return {}  # a frame index knows no behaviours

@@ -81,7 +81,7 @@ class StateIndex:
         projection = Projection(self.grounding.states[rows], physics, rows, sims, np.ones(len(rows), bool), small,
                                 None, neighbours)
         if with_frames:
-            projection.retrieved_frames = self.frames(rows)
+            projection.retrieved_frames = render_physics(self.domain, physics)
         return projection
 
     def embed(self, states: np.ndarray) -> np.ndarray:
@@ -95,4 +95,4 @@ class StateIndex:
 
     def frames(self, rows: np.ndarray) -> np.ndarray:
         """64x64 frames of grounding rows, rendered from their joint positions."""
-        return render_physics(self.domain, self.grounding.physics(np.asarray(rows)))
+        return render_physics(self.domain, self.grounding.physics(rows))
