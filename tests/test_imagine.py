@@ -435,7 +435,7 @@ def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_mod
     # imagined clips are imitated in closed form unless asked otherwise (rlzero.imitate says why)
     np.testing.assert_allclose(result.z, rz.model.imitation_inference(result.projection.states), rtol=1e-6)
     with pytest.raises(ArtefactError, match="no text tower"):
-        rz.from_prompt("walk like a human")
+        rz.from_prompt("walk like a human", route="imagine")
 
 
 def test_committed_mapper_belongs_to_the_committed_fb_model():

@@ -135,7 +135,7 @@ def test_clear_errors(artefacts, tmp_path):
         RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
     rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
     with pytest.raises(ArtefactError, match="no text tower|rlzero train-imagine"):  # no text-video weights here
-        rz.from_prompt("do lunges")
+        rz.from_prompt("do lunges", route="imagine")
 
 
 def test_outputs_of_a_prompt_include_the_imagined_video(artefacts, tmp_path):

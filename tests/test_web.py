@@ -14,7 +14,7 @@ import pytest
 from playwright.sync_api import expect, sync_playwright
 
 from rlzero.artifacts import REPO_ARTIFACTS
-from rlzero.pipeline import ArtefactError, RLZero
+
 
 REFERENCE = REPO_ARTIFACTS / "walker" / "demo" / "reference.mp4"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -108,12 +108,15 @@ def test_non_video_and_broken_video_show_the_problem(page, tmp_path):
     expect(page.locator("#error")).to_contain_text("big.mp4 is 1.5 MB; this server accepts videos up to 1 MB")
 
 
-def test_prompt_shows_the_pipelines_own_error(page):
-    with pytest.raises(ArtefactError) as raised:
-        RLZero.load("walker").from_prompt("do lunges")
-    page.fill("#prompt", "do lunges")
+def test_prompt_shows_the_retrieved_clips_and_the_behaviour(page):
+    page.fill("#prompt", "stand up")
     page.click("#prompt-go")
-    expect(page.locator("#error")).to_have_text(str(raised.value), timeout=20_000)
+    expect(page.locator("#results")).to_be_visible(timeout=45_000)
+    expect(page.locator("#error")).to_be_hidden()
+    for video in ("#query-video", "#behaviour-video"):
+        page.wait_for_function(f"document.querySelector('{video}').videoWidth > 0", timeout=10_000)
+    assert page.inner_text("#query-caption") == 'Clips captioned "stand up"'
+    assert page.locator("#projection-image").is_hidden()
 
 
 def _post(url: str, path: str, body, headers: dict) -> tuple[int, dict]:

@@ -70,6 +70,16 @@ def state_encoder_dir(domain: str) -> Path:
     return artifacts_root() / domain / "state_encoder"
 
 
+def language_dir(domain: str) -> Path:
+    """The committed caption library of ``domain``: grounding clips described in words, for text prompts."""
+    return artifacts_root() / domain / "language"
+
+
+def missing_language_message(domain: str) -> str:
+    return (f"no caption library for {domain} at {language_dir(domain)}; make it with "
+            f"`rlzero caption --domain {domain} --publish` (captions from the grounding set's states)")
+
+
 def missing_grounding_message(domain: str) -> str:
     return (
         f"no grounding set or state encoder for {domain} under {artifacts_root() / domain}; make them with "

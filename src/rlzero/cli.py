@@ -349,10 +349,15 @@ def prompt(
                                        "grounding set"),
     encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set) "
                                 "or a frame encoder of the frame index: pixels, efficientnet-lite0, siglip, pose"),
+    route: str = typer.Option("behaviours", help="behaviours (default: the z whose own rollout is captioned "
+                              "nearest the prompt), captions (the nearest captioned grounding clips, imitated), "
+                              "mapper (prompt embedding -> z) or imagine (the paper's video model; needs a "
+                              "video-language encoder's weights)"),
     seed: int = typer.Option(0),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
-    """Prompt -> imagine -> project -> imitate -> rollout: a policy from text (or a video prompt), no training."""
+    """Prompt -> policy, no training: the prompt's nearest captioned clips of the agent's own experience (or an
+    imagined clip, or a video prompt) are imitated, then rolled out."""
     if video is not None:
         if text:
             fail("give either a text PROMPT or --video, not both")
@@ -362,7 +367,12 @@ def prompt(
         return
     if not text or not text.strip():
         fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
-    _request(lambda rz: rz.from_prompt(text, method=method), "imagining, projecting and imitating", domain=domain,
+    from .pipeline import ROUTES
+
+    if route not in ROUTES:
+        fail(f"unknown --route {route!r}; choose one of: {', '.join(ROUTES)}")
+    stage = "imagining, projecting and imitating" if route == "imagine" else "matching captions"
+    _request(lambda rz: rz.from_prompt(text, method=method, route=route), stage, domain=domain,
              out=out, task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
              as_json=as_json)
 
@@ -436,6 +446,9 @@ _register_project(app)
 from .imagine.cli import register as _register_imagine
 
 _register_imagine(app)
+from .language.cli import register as _register_language
+
+_register_language(app)
 from .web.cli import register as _register_web
 
 _register_web(app)

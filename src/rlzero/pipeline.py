@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -21,22 +22,29 @@ from .artifacts import (
     bfm_dir,
     grounding_dir,
     index_dir,
+    language_dir,
     missing_bfm_message,
     missing_grounding_message,
     missing_index_message,
+    missing_language_message,
     state_encoder_dir,
 )
 from .bfm import FBModel
 from .data import Dataset
+from .data.render import render_physics
 from .encoders import EncoderError
-from .envs import get_domain
+from .encoders.text import TextEncoder
+from .envs import get_domain, make
 from .evaluate.video import rollout_frames, write_strip, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
+from .imagine.mapper import LatentMapper
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, infer_z
 from .imitate.search import search_z
+from .language.build import load_mapper
+from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
 from .project.grounding import GroundingError
 from .project.projection import FrameIndexProjector
@@ -49,6 +57,22 @@ from .project.state_index import ENCODER_NAME, StateIndex
 DEFAULT_ENCODER = ENCODER_NAME
 Projector = StateIndex | FrameIndexProjector
 GOAL_CANDIDATES = 2  # goal z's of the most often projected states, among the search's candidates
+#: How a text prompt becomes a z. ``captions``: the grounding clips whose captions are
+#: nearest the prompt, imitated; ``behaviours``: the z whose own rollouts from fresh resets are captioned
+#: nearest the prompt, replayed; ``mapper``: the prompt's embedding straight to z by an MLP
+#: trained on (caption, clip z) pairs, imagination-free; ``imagine``: the paper's chain, a video model conditioned on
+#: a video-language encoder's text embedding (needs that encoder's weights).
+ROUTES = ("behaviours", "captions", "mapper", "imagine")
+#: The default by a rule fixed before the numbers: the most successes on the dev prompts among the routes
+#: that answer within a second (behaviours 12 of 29, captions 9, mapper 9; benchmarks/results/language.md)
+DEFAULT_ROUTE = "behaviours"
+SHOWN_FRAMES = 64  # frames of the retrieved clips rendered for the outputs
+
+
+@lru_cache(maxsize=None)
+def physics_size(domain: str) -> int:
+    """Length of a domain's full physics state (an environment costs ~80 ms to build, so once)."""
+    return int(make(domain).physics_state().shape[0])
 
 
 class ArtefactError(RuntimeError):
@@ -66,6 +90,7 @@ class Result:
     projected_onto: str = ""  # what the projection searched (the grounding set, or a frame index)
     imitation: dict = field(default_factory=dict)  # the method, and for ``search`` the candidates' scores
     low_similarity: float | None = None  # the projector's warning threshold on the mean similarity
+    prompt: dict = field(default_factory=dict)  # for a text prompt: its route, nearest captions, warning
 
     @property
     def z(self) -> np.ndarray:
@@ -81,6 +106,9 @@ class RLZero:
         self.dataset_states = dataset_states
         self.domain = model.domain
         self._imaginer: Imaginer | None = None
+        self._libraries: dict[str, CaptionLibrary] = {}
+        self._text = TextEncoder()  # weights load on the first prompt
+        self._mapper: LatentMapper | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -176,13 +204,53 @@ class RLZero:
                 raise ArtefactError(str(exc)) from exc
         return self._imaginer
 
-    def from_prompt(self, prompt: str, *, method: str = IMAGINED_METHOD) -> Result:
-        """Imagine a clip of ``prompt`` (kept as ``Result.imagined``), then :meth:`from_video` on it,
-        imitated in closed form by default (why: :mod:`rlzero.imitate`).
+    def library(self, kind: str) -> CaptionLibrary:
+        """A caption library (``grounding`` clips or z ``behaviours``), loaded and verified on first use."""
+        if kind not in self._libraries:
+            folder = language_dir(self.domain) / kind
+            if not folder.exists():
+                raise ArtefactError(missing_language_message(self.domain))
+            try:
+                self._libraries[kind] = CaptionLibrary.load(folder, grounding_dir(self.domain),
+                                                            expected_domain=self.domain)
+            except LanguageError as exc:
+                raise ArtefactError(str(exc)) from exc
+        return self._libraries[kind]
 
-        Needs a video model trained on a video-language encoder's embeddings; the committed ones use
-        EfficientNet-Lite0, which has no text tower, and the error says what to pass instead.
+    def embed_prompt(self, prompt: str) -> np.ndarray:
+        if not isinstance(prompt, str) or not prompt.strip():
+            raise ValueError("the prompt is empty; say what the agent should do, e.g. \"stand up\"")
+        try:
+            return self._text.encode([prompt.strip()])[0]
+        except EncoderError as exc:
+            raise ArtefactError(str(exc)) from exc
+
+    def mapper(self) -> LatentMapper:
+        """The caption -> z mapper beside the caption libraries (imagination-free RLZero), loaded on first use."""
+        if self._mapper is None:
+            try:
+                self._mapper = load_mapper(language_dir(self.domain), self.model)
+            except ImagineError as exc:
+                raise ArtefactError(str(exc)) from exc
+        return self._mapper
+
+    def from_prompt(self, prompt: str, *, method: str = IMAGINED_METHOD, route: str = DEFAULT_ROUTE,
+                    with_frames: bool = True) -> Result:
+        """A policy for a text prompt.
+
+        ``route="behaviours"`` (default, offline): the z whose own rollout is captioned nearest the prompt.
+        ``route="captions"``: the nearest captioned clips of the grounding set stand in for the imagined
+        clip, and their states are imitated like a projected video's. ``route="mapper"``: the prompt's
+        embedding mapped to z. ``Result.imagined`` holds frames of the matched clips, rendered from their
+        joint positions, and ``Result.prompt`` the nearest captions.
+        ``route="imagine"``: the paper's chain, a video model imagines a clip that is projected and imitated;
+        it needs a video model trained on a video-language encoder (the committed walker model uses
+        EfficientNet-Lite0, which has no text tower, and the error says what to pass instead).
         """
+        if route not in ROUTES:
+            raise ValueError(f"unknown route {route!r}; choose one of: {', '.join(ROUTES)}")
+        if route != "imagine":
+            return self._from_captions(prompt, route, method, with_frames)
         imaginer = self.imaginer()
         start = time.perf_counter()
         try:
@@ -197,6 +265,54 @@ class RLZero:
         start = time.perf_counter()
         frames = imaginer.from_video(video)
         return self._from_imagined(frames, time.perf_counter() - start, method)
+
+    def _from_captions(self, prompt: str, route: str, method: str, with_frames: bool) -> Result:
+        """``captions``: imitate the states of the nearest grounding clips (``method``); ``behaviours``: the z
+        whose rollouts are captioned nearest, as it ran; ``mapper``: the prompt's embedding mapped to z."""
+        start = time.perf_counter()
+        embedding = self.embed_prompt(prompt)
+        kind = "grounding" if route == "captions" else "behaviours"
+        library = self.library(kind)
+        found = library.match(embedding)
+        timings = {"match_s": time.perf_counter() - start}
+        if kind == "grounding":
+            if not isinstance(self.projector, StateIndex):
+                raise ArtefactError("the captions route imitates grounding states: load the default projector "
+                                    "(no --encoder or --index-dataset)")
+            rows = np.concatenate([library.clip_rows[c] for c in found.clips])
+            per_clip = [len(library.clip_rows[c]) for c in found.clips]
+            states, physics = self.projector.grounding.states[rows], self.projector.grounding.physics(rows)
+        else:
+            rows = np.repeat(found.clips, library.shown.shape[1])
+            per_clip = [library.shown.shape[1]] * len(found.clips)
+            states = library.shown_states[found.clips].reshape(len(rows), -1)
+            qpos = library.shown[found.clips].reshape(len(rows), -1)
+            physics = np.zeros((len(rows), physics_size(self.domain)))
+            physics[:, : qpos.shape[1]] = qpos
+        sims = np.repeat(found.scores, per_clip).astype(np.float32)
+        projection = Projection(states, physics, rows, sims, np.ones(len(rows), bool),
+                                np.zeros((0, 64, 64, 3), np.uint8), None)
+        start = time.perf_counter()
+        if route == "mapper":
+            z, chosen = self.mapper().infer(embedding), {"method": "mapper"}
+        elif route == "behaviours":
+            z = library.source_z[found.clips[0]]
+            chosen = {"method": "replay", "rollout": int(found.clips[0])}
+        else:
+            z, chosen = self.imitate(projection, method)
+        timings["imitate_s"] = time.perf_counter() - start
+        result = Result(Policy(self.model, z), projection, timings, projected_onto=library.meta["source"],
+                        imitation=chosen)
+        result.prompt = {"route": route, "text": prompt, "clips": int(len(found.clips)),
+                         "best_cosine": round(found.best, 4),
+                         "nearest_captions": [[c, round(s, 4)] for c, s in found.nearest],
+                         "warning": found.warning()}
+        if with_frames:
+            start = time.perf_counter()
+            shown = np.linspace(0, len(rows) - 1, min(SHOWN_FRAMES, len(rows))).round().astype(int)
+            result.imagined = render_physics(self.domain, physics[shown])
+            timings["frames_s"] = time.perf_counter() - start
+        return result
 
     def _from_imagined(self, frames: np.ndarray, imagine_s: float, method: str) -> Result:
         result = self.from_video(frames, method=method)
@@ -246,8 +362,11 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     out.mkdir(parents=True, exist_ok=True)
     for name in OUTPUT_FILES:  # a reused folder must not keep another request's imagined or projected video
         (out / name).unlink(missing_ok=True)
-    written = ["projection.png"]
-    side_by_side(result.projection, out / "projection.png")
+    written = []
+    has_query = len(result.projection.query_frames) > 0  # a text prompt retrieved states: no query video
+    if has_query:
+        side_by_side(result.projection, out / "projection.png")
+        written.append("projection.png")
     start = time.perf_counter()
     episode = result.policy.rollout(task=task, episodes=1, seed=seed)
     result.timings["rollout_s"] = time.perf_counter() - start
@@ -255,8 +374,10 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     write_video(out / "behaviour.mp4", rollout_frames(result.policy.domain, episode.physics[0]))
     write_strip(out / "behaviour.png", result.policy.domain, episode.physics[0])
     result.timings["render_s"] = time.perf_counter() - start
-    write_video(out / "query.mp4", result.projection.query_frames, fps=10)
-    written += ["behaviour.mp4", "behaviour.png", "query.mp4"]
+    written += ["behaviour.mp4", "behaviour.png"]
+    if has_query:
+        write_video(out / "query.mp4", result.projection.query_frames, fps=10)
+        written.append("query.mp4")
     if result.imagined is not None:
         write_video(out / "imagined.mp4", result.imagined, fps=10)
         written.append("imagined.mp4")
@@ -275,10 +396,12 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "similarity": {"mean": float(sims.mean()), "min": float(sims.min()), "per_frame": sims.round(4).tolist()},
         "dataset_indices": result.projection.indices.tolist(),
         "distinct_states": int(len(np.unique(result.projection.indices))),
-        "warnings": projection_warnings(result.projection.indices, result.projection.query_frames, sims,
-                                        result.low_similarity),
+        "warnings": (projection_warnings(result.projection.indices, result.projection.query_frames, sims,
+                                         result.low_similarity) if has_query else [])
+                    + ([result.prompt["warning"]] if result.prompt.get("warning") else []),
         "task": task,
         "return": float(episode.returns[0]) if task else None,
+        **({"prompt": result.prompt} if result.prompt else {}),
         "outputs": {name: str(out / name) for name in written},
     }
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))

@@ -95,12 +95,12 @@ class Service:
         result.timings.update(extra_timings or {})
         summary = write_outputs(result, folder, task=task, seed=self.seed)
         timings = summary["timings_s"]
-        policy_stages = ("imagine", "load_video", "project", "imitate")
+        policy_stages = ("imagine", "load_video", "project", "match", "imitate")
         return {
             "id": rid, "kind": kind, "domain": domain, "task": task, "return": summary["return"],
             "frames": summary["frames"], "similarity": {k: summary["similarity"][k] for k in ("mean", "min")},
             "distinct_states": summary["distinct_states"], "warnings": summary["warnings"],
-            "timings_s": timings, "load_artefacts_s": round(load_s, 4),
+            "timings_s": timings, "load_artefacts_s": round(load_s, 4), "prompt": summary.get("prompt"),
             "policy_latency_s": round(sum(timings.get(s, 0.0) for s in policy_stages), 4),
             "files": {role: f"/outputs/{rid}/{name}" for role, name in FILES.items()
                       if name in summary["outputs"]},

@@ -32,11 +32,14 @@ async function loadDomains() {
 }
 
 function showResult(r) {
-  $("query-caption").textContent = r.files.imagined ? "Imagined" : "Query";
+  const retrieved = r.prompt && r.prompt.route !== "imagine";
+  $("query-caption").textContent = retrieved ? `Clips captioned "${r.prompt.nearest_captions[0][0]}"`
+    : r.files.imagined ? "Imagined" : "Query";
   $("query-video").src = r.files.imagined || r.files.query;
   $("projected-video").src = r.files.projected || "";
   $("behaviour-video").src = r.files.behaviour;
-  $("projection-image").src = r.files.projection;
+  $("projection-image").hidden = !r.files.projection;
+  $("projection-image").src = r.files.projection || "";
   $("z-link").href = r.files.z;
   $("summary-link").href = r.files.summary;
   const rows = Object.entries(r.timings_s).map(([stage, s]) => {

@@ -1,0 +1,304 @@
+"""Text -> behaviour: does the policy a prompt gives do what the prompt says? Judged from states alone.
+
+Each prompt carries a success check written before any run, a predicate on the rollout's features over
+steps 500-1000 (:class:`rlzero.language.features.Clip`: torso height and orientation, speed, turns,
+contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked at while building);
+``heldout`` (30, written with their checks before the first run; their first results were seen, see
+docs/results.md) and ``heldout2`` (30, written after that and before any later change was measured).
+No held-out prompt is contained word for word in any caption (checked at start).
+
+Routes: ``behaviours`` (the z whose own rollouts from two resets are captioned nearest the prompt,
+replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
+``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
+``mapper`` (prompt embedding -> z, imagination-free) and ``random`` (a random z, the bar).
+
+Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
+kneeling, "Dance" as lively joints while upright; they count, but read their strips.
+
+    python benchmarks/language.py [--domains ...] [--splits dev heldout heldout2] [--routes ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from _results import with_kept_domains
+from rlzero.data.render import render_physics
+from rlzero.envs import DOMAINS
+from rlzero.files import atomic_path, atomic_write_text
+from rlzero.imitate import Policy
+from rlzero.language.features import BODIES, Clip, clip_of_physics
+from rlzero.pipeline import RLZero
+
+RESULTS = Path(__file__).parent / "results"
+SPLITS = ("dev", "heldout", "heldout2")
+ROUTES = ("behaviours", "captions", "captions-search", "mapper", "random")
+Check = Callable[[Clip], bool]
+
+
+def walk(d: str) -> float:
+    return BODIES[d].walk_speed
+
+
+def standing(d: str) -> Check:
+    return lambda c: c.up > 0.8 and c.height > 0.75 and abs(c.speed) < 0.5 * walk(d)
+
+
+def lying(c: Clip) -> bool:
+    return (c.height < 0.3 or c.trunk_down > 0.5) and c.up < 0.6
+
+
+def still(d: str) -> Check:
+    return lambda c: c.activity < 0.5 and abs(c.speed) < 0.1 * walk(d)
+
+
+def walking(d: str) -> Check:
+    return lambda c: c.up > 0.6 and c.height > 0.5 and 0.4 * walk(d) <= c.speed < BODIES[d].run_speed
+
+
+def running(d: str) -> Check:
+    return lambda c: c.up > 0.5 and c.speed >= BODIES[d].run_speed
+
+
+def backwards(d: str) -> Check:
+    return lambda c: c.speed < -0.3 * walk(d)
+
+
+def kneeling(c: Clip) -> bool:
+    return c.legs_down > 0.5 and c.up > 0.5 and c.trunk_down < 0.2
+
+
+def flipping(c: Clip) -> bool:
+    return abs(c.turns) >= 1
+
+
+def on_back(c: Clip) -> bool:
+    return lying(c) and c.front > 0.5
+
+
+def on_front(c: Clip) -> bool:
+    return lying(c) and c.front < -0.5
+
+
+def squatting(c: Clip) -> bool:
+    return 0.35 < c.height < 0.75 and c.up > 0.5 and c.feet_down >= 1 and abs(c.speed) < 0.3
+
+
+def lunging(c: Clip) -> bool:
+    return c.feet_apart > 0.5 and 0.35 < c.height < 0.85 and c.up > 0.5
+
+
+@dataclass(frozen=True)
+class Prompt:
+    domain: str
+    text: str
+    check: Check
+    split: str  # "dev" or "heldout"
+    task: str | None = None  # a DMC task whose return is reported beside the check
+
+
+def prompts() -> list[Prompt]:
+    P = Prompt
+    w, s, c, q = "walker", "stickman", "cheetah", "quadruped"
+    return [
+        # the paper's 25 (dev)
+        P(w, "Lying Down", lying, "dev"),
+        P(w, "Walk like a human", walking(w), "dev", "walk"),
+        P(w, "Run like a human", running(w), "dev", "run"),
+        P(w, "Do lunges", lunging, "dev"),
+        P(w, "Cartwheel", flipping, "dev"),
+        P(w, "Strut like a horse", lambda x: x.speed >= 0.5 and x.height > 0.5, "dev"),
+        P(w, "Crawl like a worm", lambda x: x.height < 0.4 and x.speed >= 0.2, "dev"),
+        P(q, "Cartwheel", lambda x: x.up_low < -0.5 and x.up_high > 0.5, "dev"),
+        P(q, "Dance", lambda x: x.activity > 2 and x.up > 0.5, "dev"),
+        P(q, "Walk using three legs", lambda x: x.up > 0.7 and x.speed >= 0.3 and 2.5 <= x.feet_down < 3.5, "dev"),
+        P(q, "Balancing on two legs", lambda x: x.up > 0.5 and 1.5 <= x.feet_down < 2.5 and x.trunk_down < 0.2,
+          "dev"),
+        P(q, "Lie still", lambda x: x.activity < 0.5 and x.trunk_down > 0.5, "dev"),
+        P(q, "Handstand", lambda x: x.front < -0.6, "dev"),
+        P(c, "Lie down", lambda x: (x.trunk_down > 0.5 and x.up > 0.5) or x.height < 0.5, "dev"),
+        P(c, "Bunny hop", lambda x: x.airborne >= 0.15 and x.speed >= 0.3, "dev"),
+        P(c, "Jump high", lambda x: x.airborne >= 0.15, "dev"),
+        P(c, "Jump on back legs and backflip", flipping, "dev"),
+        P(c, "Quadruped walk", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev", "walk"),
+        P(c, "Stand in place like a dog", lambda x: x.up > 0.8 and abs(x.speed) < 0.3 and x.trunk_down < 0.2, "dev"),
+        P(s, "Lie down stable", lambda x: lying(x) and x.activity < 1.0, "dev"),
+        P(s, "Lunges", lunging, "dev"),
+        P(s, "Praying", kneeling, "dev"),
+        P(s, "Headstand", lambda x: x.up < -0.5 and x.height > 0.3, "dev"),
+        P(s, "Punch", lambda x: x.up > 0.8 and x.height > 0.7, "dev"),
+        P(s, "Plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1 and x.feet_down >= 1
+          and x.height < 0.6, "dev"),
+        # ours, looked at while building (dev)
+        P(w, "stand up", standing(w), "dev", "stand"),
+        P(w, "lie on your back", on_back, "dev"),
+        P(s, "stand up", standing(s), "dev", "stand"),
+        P(s, "raise your arms", lambda x: x.hands_up >= 1.5, "dev"),
+        # held out: written with their checks before the first run, never looked at for a choice
+        P(w, "get up on your feet and stay there", standing(w), "heldout", "stand"),
+        P(w, "take a nap flat on your back", on_back, "heldout"),
+        P(w, "fall over and stay face down on the floor", on_front, "heldout"),
+        P(w, "go forward at a gentle pace", walking(w), "heldout", "walk"),
+        P(w, "go backwards", backwards(w), "heldout"),
+        P(w, "sprint as fast as you can", running(w), "heldout", "run"),
+        P(w, "get down on your knees", kneeling, "heldout"),
+        P(w, "squat low and hold it", squatting, "heldout"),
+        P(w, "do a somersault", flipping, "heldout"),
+        P(w, "freeze and do not move at all", still(w), "heldout"),
+        P(s, "rise to your feet and stand tall", standing(s), "heldout", "stand"),
+        P(s, "rest lying on your back", on_back, "heldout"),
+        P(s, "lie on your stomach", on_front, "heldout"),
+        P(s, "stroll forward", walking(s), "heldout", "walk"),
+        P(s, "put both hands up high", lambda x: x.hands_up >= 1.5, "heldout"),
+        P(s, "sit on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout"),
+        P(s, "balance upside down", lambda x: x.up < -0.5 and x.height > 0.3, "heldout"),
+        P(s, "kneel down", kneeling, "heldout"),
+        P(s, "move backwards", backwards(s), "heldout"),
+        P(s, "stay perfectly motionless", still(s), "heldout"),
+        P(c, "run forward quickly", running(c), "heldout", "run"),
+        P(c, "flip onto your back", lambda x: x.up < -0.5, "heldout"),
+        P(c, "rear up on your hind legs", lambda x: x.front > 0.6, "heldout"),
+        P(c, "go backwards", backwards(c), "heldout"),
+        P(c, "remain completely stationary", still(c), "heldout"),
+        P(q, "roll over onto your back", lambda x: x.up < -0.5, "heldout"),
+        P(q, "trot ahead", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout", "walk"),
+        P(q, "stand up on all four legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout", "stand"),
+        P(q, "tip over sideways", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout"),
+        P(q, "don't move", still(q), "heldout"),
+        # a second held-out set, written after the first one's results were seen and before any change
+        # made after them was measured: what the first set measured is spent, this one is not
+        P(w, "stand upright without moving", standing(w), "heldout2", "stand"),
+        P(w, "lie flat facing the sky", on_back, "heldout2"),
+        P(w, "walk ahead", walking(w), "heldout2", "walk"),
+        P(w, "move back slowly", backwards(w), "heldout2"),
+        P(w, "drop to a kneeling position", kneeling, "heldout2"),
+        P(w, "curl up on the ground", lying, "heldout2"),
+        P(w, "roll over and over", flipping, "heldout2"),
+        P(w, "jump up and down on the spot", lambda x: x.airborne >= 0.15, "heldout2"),
+        P(w, "bend your knees and stay low", squatting, "heldout2"),
+        P(w, "face-plant and stay there", on_front, "heldout2"),
+        P(s, "stand still and tall", standing(s), "heldout2", "stand"),
+        P(s, "lie flat facing the sky", on_back, "heldout2"),
+        P(s, "walk ahead", walking(s), "heldout2", "walk"),
+        P(s, "lift both arms overhead", lambda x: x.hands_up >= 1.5, "heldout2"),
+        P(s, "get on your knees", kneeling, "heldout2"),
+        P(s, "sit down on the ground and rest", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout2"),
+        P(s, "flip upside down", lambda x: x.up < -0.5 and x.height > 0.3, "heldout2"),
+        P(s, "go backwards slowly", backwards(s), "heldout2"),
+        P(s, "hold a push-up position", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1
+          and x.feet_down >= 1 and x.height < 0.6, "heldout2"),
+        P(s, "lie prone on the floor", on_front, "heldout2"),
+        P(c, "sprint forward", running(c), "heldout2", "run"),
+        P(c, "turn belly up", lambda x: x.up < -0.5, "heldout2"),
+        P(c, "lift your front paws off the ground", lambda x: x.front > 0.6, "heldout2"),
+        P(c, "stand still on all legs", lambda x: x.up > 0.8 and abs(x.speed) < 0.3 and x.trunk_down < 0.2,
+          "heldout2"),
+        P(c, "move in reverse", backwards(c), "heldout2"),
+        P(q, "flip over onto your back", lambda x: x.up < -0.5, "heldout2"),
+        P(q, "walk forward steadily", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout2", "walk"),
+        P(q, "stand on all fours and stay still", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout2", "stand"),
+        P(q, "lie down on your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout2"),
+        P(q, "be completely still", still(q), "heldout2"),
+    ]
+
+
+def check_heldout_wording(rz: RLZero, items: list[Prompt]) -> None:
+    captions = [t.lower() for kind in ("grounding", "behaviours") for t in rz.library(kind).captions]
+    for p in items:
+        if p.split.startswith("heldout") and any(p.text.lower() in t for t in captions):
+            raise SystemExit(f"held-out prompt {p.text!r} appears word for word in a {p.domain} caption")
+
+
+def policy_for(rz: RLZero, p: Prompt, route: str, seed: int) -> tuple[np.ndarray, dict, float]:
+    start = time.perf_counter()
+    if route == "random":
+        z = rz.model.sample_z(1, torch.Generator().manual_seed(seed))[0]
+        return z, {}, time.perf_counter() - start
+    result = rz.from_prompt(p.text, route=route.removesuffix("-search"),
+                            method="search" if route.endswith("-search") else "closed_form", with_frames=False)
+    return result.z, result.prompt, time.perf_counter() - start
+
+
+def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int) -> tuple[dict, np.ndarray | None]:
+    rz = RLZero.load(domain)
+    check_heldout_wording(rz, items)
+    rows, strips = [], []
+    for i, p in enumerate(items):
+        row = {"prompt": p.text, "split": p.split}
+        for route in routes:
+            z, info, seconds = policy_for(rz, p, route, seed + i)
+            episode = Policy(rz.model, z).rollout(task=p.task, episodes=1, seed=seed)
+            clip = clip_of_physics(domain, episode.physics[0, 500:])
+            row[route] = {"success": bool(p.check(clip)), "seconds": round(seconds, 3),
+                          "return": round(float(episode.returns[0]), 1) if p.task else None,
+                          "features": {k: round(v, 3) for k, v in vars(clip).items()},
+                          "nearest": info.get("nearest_captions", [[""]])[0][0]}
+            if route == routes[0]:
+                steps = np.linspace(500, 1000, 8).round().astype(int)
+                strips.append(np.concatenate(list(render_physics(domain, episode.physics[0, steps])), axis=1))
+            print(f"{domain} {p.split:7s} {route:15s} {p.text!r}: {'ok' if row[route]['success'] else '--'} "
+                  f"{row[route]['return'] or ''} ({row[route]['nearest']})", flush=True)
+        rows.append(row)
+    rates = {split: {r: float(np.mean([x[r]["success"] for x in rows if x["split"] == split]))
+                     for r in routes} for split in SPLITS if any(x["split"] == split for x in rows)}
+    return {"rows": rows, "success": rates, "seed": seed}, (np.concatenate(strips, axis=0) if strips else None)
+
+
+def markdown(results: dict) -> str:
+    lines = ["# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt)", "",
+             "Command: `python benchmarks/language.py`. Strips: `language_<domain>.png` (first route, one row "
+             "per prompt in table order, frames at steps 500-1000).", ""]
+    for domain, res in results.items():
+        routes = [r for r in ROUTES if r in res["rows"][0]]
+        lines += [f"## {domain}", "", "| split | " + " | ".join(routes) + " |",
+                  "|---|" + "---|" * len(routes)]
+        for split, rates in res["success"].items():
+            n = sum(x["split"] == split for x in res["rows"])
+            lines.append(f"| {split} ({n}) | " + " | ".join(f"{rates[r]:.0%}" for r in routes) + " |")
+        lines += ["", "| prompt | split | " + " | ".join(routes) + " | nearest caption |",
+                  "|---|---|" + "---|" * len(routes) + "---|"]
+        for x in res["rows"]:
+            cells = [("ok" if x[r]["success"] else "-") + (f" ({x[r]['return']:.0f})" if x[r]["return"] is not None
+                                                            else "") for r in routes]
+            lines.append(f"| {x['prompt']} | {x['split']} | " + " | ".join(cells) + f" | {x[routes[0]]['nearest']} |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--domains", nargs="+", default=list(DOMAINS))
+    p.add_argument("--splits", nargs="+", choices=SPLITS, default=list(SPLITS))
+    p.add_argument("--routes", nargs="+", choices=ROUTES, default=list(ROUTES))
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--name", default="language")
+    args = p.parse_args()
+    torch.set_num_threads(1)
+    fresh = {}
+    args.out.mkdir(parents=True, exist_ok=True)
+    for d in args.domains:
+        items = [x for x in prompts() if x.domain == d and x.split in args.splits]
+        fresh[d], strip = evaluate(d, items, args.routes, args.seed)
+        if strip is not None:
+            import imageio.v3 as iio
+
+            with atomic_path(args.out / f"{args.name}_{d}.png") as tmp:
+                iio.imwrite(tmp, strip, extension=".png")
+    path = args.out / f"{args.name}.json"
+    results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
+    atomic_write_text(path, json.dumps({"results": results}, indent=1))
+    atomic_write_text(args.out / f"{args.name}.md", markdown(results))
+    print(markdown(results))
+
+
+if __name__ == "__main__":
+    main()

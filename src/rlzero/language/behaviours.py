@@ -1,0 +1,70 @@
+"""Rollouts of z's from fresh resets, kept for captioning: what each z makes the body do on its own.
+
+The paper trains its latent mapper on exactly such pairs (a z's rollout, embedded, and the z). Here each
+z of the grounding set's table (half uniform on the sphere, half goal z's) is rolled out for a whole
+episode from a seeded reset, and the second half, where the start no longer matters, is kept: the joint
+positions every ``stride`` steps (for captions and pictures) and the states (for the closed form).
+Rollouts are saved in chunks as they finish, so an interrupted run resumes.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from safetensors.numpy import load_file
+
+from ..bfm import FBModel
+from ..evaluate.rollout import rollout
+from ..files import atomic_write_text, save_tensors
+
+
+@dataclass(frozen=True)
+class BehaviourConfig:
+    steps: int = 1000  # episode length
+    keep_from: int = 500  # first kept step: behaviour after the start has worn off
+    stride: int = 5
+    batch: int = 50
+    seed: int = 0
+
+
+@dataclass
+class Behaviours:
+    z: np.ndarray  # [n, z_dim] the z each rollout ran
+    qpos: np.ndarray  # [n, T, nq] kept joint positions
+    states: np.ndarray  # [n, T, state_dim] kept states
+
+
+def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
+                        cfg: BehaviourConfig = BehaviourConfig(), progress: bool = True) -> Behaviours:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    meta = {"domain": model.domain, "config": asdict(cfg), "count": len(z)}
+    meta_path = folder / "behaviours.json"
+    if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
+        raise ValueError(f"{folder} holds behaviour rollouts of another setting ({meta_path})")
+    atomic_write_text(meta_path, json.dumps(meta))
+    nq = None
+    parts = []
+    for first in range(0, len(z), cfg.batch):
+        path = folder / f"chunk-{first // cfg.batch:04d}.safetensors"
+        if not path.exists():
+            zs = np.asarray(z[first : first + cfg.batch], np.float32)
+            runs = rollout(model.domain, lambda s, zs=zs: model.act(s, zs), episodes=len(zs),
+                           seed=cfg.seed * 100_003 + first, steps=cfg.steps)
+            keep = slice(cfg.keep_from, cfg.steps + 1, cfg.stride)
+            nq = nq or _nq(model.domain)
+            save_tensors(path, {"z": zs, "qpos": runs.physics[:, keep, :nq].astype(np.float32),
+                                "states": runs.states[:, keep].astype(np.float32)})
+            if progress:
+                print(f"behaviours {model.domain}: {min(first + cfg.batch, len(z))}/{len(z)}", flush=True)
+        parts.append(load_file(str(path)))
+    return Behaviours(*(np.concatenate([p[k] for p in parts]) for k in ("z", "qpos", "states")))
+
+
+def _nq(domain: str) -> int:
+    from ..project.grounding import qpos_dim
+
+    return qpos_dim(domain)

@@ -1,0 +1,54 @@
+"""Make a domain's caption libraries (and its text -> z mapper) from the committed FB model and grounding set.
+
+Two libraries: the grounding set's windows (``grounding``), and z rollouts from fresh resets
+(``behaviours``, :mod:`rlzero.language.behaviours`, the rollouts cached under ``run``). The mapper
+learns caption embedding -> closed-form z on the behaviours, the paper's recipe for imagination-free
+RLZero (a rollout of a random z, embedded, and the z imitating it), validated on held-out rollouts.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..bfm import FBModel
+from ..encoders.text import TextEncoder
+from ..imagine.mapper import LatentMapper, MapperConfig, bfm_fingerprint, train_mapper
+from ..project.grounding import META_FILE, GroundingSet
+from .behaviours import BehaviourConfig, roll_out_behaviours
+from .library import CaptionLibrary
+
+MAPPER_DIR = "mapper"
+BEHAVIOURS = 400  # z's rolled out from resets: the first of the grounding set's table (half random, half goal)
+MAPPER_HIDDEN = 256  # the paper's mapper has 512; a quarter of the weights (1 MB) fits the few hundred captions
+
+
+def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
+          mapper_steps: int = 3000, seed: int = 0) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+    grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
+    meta = json.loads((Path(grounding_folder) / META_FILE).read_text())
+    model = FBModel.load(model_dir, expected_domain=domain)
+    encoder = TextEncoder()
+    folder = Path(folder)
+    libraries = {"grounding": CaptionLibrary.build(grounding, model, encoder, meta["config"]["z_every"],
+                                                   grounding_sha256=meta["sha256"])}
+    cfg = BehaviourConfig(seed=seed)
+    behaviours = roll_out_behaviours(model, grounding.z[:BEHAVIOURS], Path(run) / f"reset-{seed}", cfg)
+    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, behaviours, model, encoder, cfg)
+    for kind, library in libraries.items():
+        library.save(folder / kind)
+    stats: dict[str, float] = {}
+    if mapper_steps:
+        embeddings, z, clip = libraries["behaviours"].pairs()
+        cfg_m = MapperConfig(embed_dim=embeddings.shape[1], z_dim=model.cfg.z_dim, hidden=MAPPER_HIDDEN,
+                             num_steps=mapper_steps)
+        mapper, stats = train_mapper(cfg_m, embeddings, z, groups=np.asarray(clip), domain=domain,
+                                     encoder_spec=encoder.spec, bfm=bfm_fingerprint(model), seed=seed)
+        mapper.save(folder / MAPPER_DIR)
+    return libraries, stats
+
+
+def load_mapper(folder: str | Path, model: FBModel) -> LatentMapper:
+    return LatentMapper.load(Path(folder) / MAPPER_DIR, expected_domain=model.domain, bfm=model)

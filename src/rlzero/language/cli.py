@@ -1,0 +1,50 @@
+"""`rlzero caption`: describe a domain's grounding clips in words and train the text -> z mapper."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ..cli_common import fail
+
+
+def caption(
+    domain: str = typer.Option(..., help="walker, cheetah, quadruped or stickman"),
+    out: Path = typer.Option(None, help="folder for the libraries (default runs/language/<domain>)"),
+    run: Path = typer.Option(None, help="cache of the z rollouts (default runs/behaviours/<domain>); resumes"),
+    publish: bool = typer.Option(False, help="write it to artifacts/<domain>/language instead"),
+    mapper_steps: int = typer.Option(3000, help="updates of the caption -> z mapper (0: no mapper)"),
+    seed: int = typer.Option(0),
+) -> None:
+    """Caption the grounding set's clips and z rollouts from resets, embed the captions offline, train the mapper."""
+    import torch
+
+    from ..artifacts import artifacts_root, bfm_dir, grounding_dir
+    from ..envs import DOMAINS
+
+    if domain not in DOMAINS:
+        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+    if out is not None and publish:
+        fail("give --out or --publish, not both")
+    if mapper_steps < 0:
+        fail("--mapper-steps must be 0 or more")
+    from .build import build
+
+    torch.set_num_threads(1)
+    folder = artifacts_root() / domain / "language" if publish else (out or Path("runs/language") / domain)
+    try:
+        libraries, stats = build(domain, folder, model_dir=bfm_dir(domain), grounding_folder=grounding_dir(domain),
+                                 run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed)
+    except (RuntimeError, ValueError, OSError) as exc:
+        fail(str(exc))
+    for kind, library in libraries.items():
+        typer.echo(f"{domain} {kind}: {len(library.clip_captions):,} clips, {len(library.captions)} captions "
+                   f"-> {folder / kind}")
+    if stats:
+        typer.echo(f"mapper, cosine to the clip z on held-out episodes: {stats['val_cos_end']:.3f} (a constant "
+                   f"guess: {stats['val_cos_mean_z']:.3f}, untrained: {stats['val_cos_start']:.3f})")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("caption")(caption)

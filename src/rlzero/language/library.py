@@ -1,0 +1,243 @@
+"""The caption library: clips of the grounding set, captioned from their states, searchable by text.
+
+Each z stretch of the grounding rollouts is cut into windows (after ``skip`` steps, when the previous z
+has worn off); every window is captioned by :mod:`rlzero.language.describe`, and the unique captions are
+embedded once with the offline text encoder. A prompt is embedded the same way; a clip scores the best
+cosine between the prompt and any of its captions, and the best clips are the prompt's meaning in the
+agent's own experience: their states are imitated exactly as a projected video's would be.
+
+The library is a small committed artefact per domain (``rlzero caption --domain D --publish``), tied to
+its grounding set by the latter's checksum, since it stores row numbers into it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.numpy import load_file
+
+from ..bfm import FBModel
+from ..bfm.model import z_from_weighted_b
+from ..encoders.text import TextEncoder
+from ..files import atomic_write_text, save_tensors
+from ..project.grounding import META_FILE as GROUNDING_META
+from ..project.grounding import GroundingSet
+from . import describe
+from .behaviours import BehaviourConfig, Behaviours
+from .features import Clip, Frames, control_dt, frames
+
+FORMAT = "rlzero-captions"
+VERSION = 1
+META_FILE = "captions.json"
+TENSORS_FILE = "captions.safetensors"
+LABELS = tuple(describe.PHRASES)
+MAX_CLIPS = 32  # clips pooled for one prompt
+MARGIN = 0.05  # ... all within this cosine of the best clip
+UNKNOWN_PROMPT = 0.5  # best caption cosine below which a prompt is said to be outside the vocabulary
+
+
+class LanguageError(RuntimeError):
+    """A caption library that is missing, damaged, or does not fit its grounding set."""
+
+
+@dataclass(frozen=True)
+class WindowConfig:
+    """Windows of ``length`` steps every ``hop`` steps, from ``skip`` steps after each z switch."""
+
+    skip: int = 50
+    length: int = 100
+    hop: int = 50
+
+
+def windows(grounding: GroundingSet, cfg: WindowConfig, z_every: int) -> list[np.ndarray]:
+    """Grounding rows of each window, in row order; a window never spans two z's."""
+    key = grounding.episode.astype(np.int64) * (int(grounding.segment.max()) + 1) + grounding.segment
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    ends = np.r_[starts[1:], len(key)]
+    out = []
+    for a, b in zip(starts, ends):
+        steps = grounding.step[a:b] - grounding.step[a]
+        for first in range(cfg.skip, z_every - cfg.length + 1, cfg.hop):
+            rows = a + np.flatnonzero((steps >= first) & (steps < first + cfg.length))
+            if len(rows) > 1:
+                out.append(rows)
+    return out
+
+
+def _csr(lists: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
+    offsets = np.cumsum([0] + [len(x) for x in lists]).astype(np.int64)
+    flat = np.array([i for x in lists for i in x], dtype=np.int32)
+    return flat, offsets
+
+
+@dataclass
+class Match:
+    """What a prompt found: the clips pooled and their scores, and the nearest captions."""
+
+    clips: np.ndarray
+    scores: np.ndarray  # per clip in ``clips``
+    nearest: list[tuple[str, float]]  # the best captions and their cosines
+
+    @property
+    def best(self) -> float:
+        return float(self.scores.max())
+
+    def warning(self) -> str | None:
+        if self.best >= UNKNOWN_PROMPT:
+            return None
+        near = "; ".join(f"\"{c}\" ({s:.2f})" for c, s in self.nearest[:3])
+        return (f"the prompt is far from every caption of this domain's clips (best cosine {self.best:.2f} < "
+                f"{UNKNOWN_PROMPT}); the behaviour follows the nearest ones: {near}")
+
+
+SHOWN = 8  # poses kept per behaviour clip, for pictures
+
+
+@dataclass
+class CaptionLibrary:
+    """Captioned clips of one of two kinds. ``grounding``: windows of the grounding rollouts, ``clip_rows``
+    point into the grounding set. ``behaviours``: the second half of z rollouts from fresh resets
+    (:mod:`rlzero.language.behaviours`), ``shown`` keeps a few of their poses."""
+
+    domain: str
+    kind: str
+    captions: list[str]
+    embeddings: np.ndarray  # [C, 384] unit vectors
+    clip_captions: list[np.ndarray]  # caption ids of each clip
+    clip_labels: list[list[str]]
+    features: np.ndarray  # [clips, len(Clip fields)]
+    mean_b: np.ndarray  # [clips, z_dim] mean B over each clip's states: pooled, the closed form of their union
+    source_z: np.ndarray  # [clips, z_dim] the z that was acting during the clip
+    meta: dict
+    clip_rows: list[np.ndarray] | None = None  # grounding: the clip's grounding rows
+    shown: np.ndarray | None = None  # behaviours: [clips, SHOWN, nq] joint positions
+    shown_states: np.ndarray | None = None  # behaviours: [clips, SHOWN, state_dim] the states there
+
+    @classmethod
+    def _captioned(cls, domain: str, kind: str, clips: list[Clip], captions: list[list[str]],
+                   labels: list[list[str]], encoder: TextEncoder, mean_b: np.ndarray, source_z: np.ndarray,
+                   meta: dict, **where) -> CaptionLibrary:
+        vocab: dict[str, int] = {}
+        ids = [[vocab.setdefault(t, len(vocab)) for t in text] for text in captions]
+        meta = {"format": FORMAT, "version": VERSION, "domain": domain, "kind": kind, "encoder": encoder.spec,
+                **meta, "captions": list(vocab)}
+        return cls(domain, kind, list(vocab), encoder.encode(list(vocab)), [np.array(c, np.int32) for c in ids],
+                   labels, np.array([[getattr(c, f.name) for f in fields(Clip)] for c in clips], np.float32),
+                   mean_b.astype(np.float32), source_z.astype(np.float32), meta, **where)
+
+    @classmethod
+    def build(cls, grounding: GroundingSet, model: FBModel, encoder: TextEncoder, z_every: int,
+              cfg: WindowConfig = WindowConfig(), grounding_sha256: str = "") -> CaptionLibrary:
+        """Windows of the grounding rollouts, captioned."""
+        domain = grounding.domain
+        stride = int(np.diff(grounding.step[:2])[0]) if len(grounding) > 1 else 1
+        per_frame = frames(domain, grounding.qpos)
+        rows = windows(grounding, cfg, z_every)
+        clips = [Clip.of(Frames(**{f.name: getattr(per_frame, f.name)[r] for f in fields(Frames)}),
+                         control_dt(domain) * stride) for r in rows]
+        mean_b = np.stack([model.backward(grounding.states[r]).mean(0) for r in rows])
+        source_z = grounding.z[[grounding.segment[r[0]] for r in rows]]
+        meta = {"windows": asdict(cfg), "grounding_sha256": grounding_sha256,
+                "source": "windows of the grounding rollouts, captioned from their joint positions"}
+        return cls._captioned(domain, "grounding", clips, [describe.captions(domain, c) for c in clips],
+                              [describe.labels(domain, c) for c in clips], encoder, mean_b, source_z, meta,
+                              clip_rows=rows)
+
+    @classmethod
+    def from_behaviours(cls, domain: str, behaviours: Behaviours, model: FBModel, encoder: TextEncoder,
+                        cfg: BehaviourConfig) -> CaptionLibrary:
+        """One clip per z: the kept second half of its rollout from a fresh reset, captioned."""
+        dt = control_dt(domain) * cfg.stride
+        clips = [Clip.of(frames(domain, q), dt) for q in behaviours.qpos]
+        mean_b = model.backward(behaviours.states).mean(1)
+        pick = np.linspace(0, behaviours.qpos.shape[1] - 1, SHOWN).round().astype(int)
+        meta = {"behaviours": asdict(cfg), "source": "z rollouts from fresh resets, second halves captioned"}
+        return cls._captioned(domain, "behaviours", clips, [describe.captions(domain, c) for c in clips],
+                              [describe.labels(domain, c) for c in clips], encoder, mean_b, behaviours.z, meta,
+                              shown=behaviours.qpos[:, pick], shown_states=behaviours.states[:, pick])
+
+    def save(self, folder: str | Path) -> Path:
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        caps, cap_off = _csr([c.tolist() for c in self.clip_captions])
+        labs, lab_off = _csr([[LABELS.index(x) for x in ls] for ls in self.clip_labels])
+        tensors = {"embeddings": self.embeddings.astype(np.float16), "captions": caps, "caption_offsets": cap_off,
+                   "labels": labs, "label_offsets": lab_off, "features": self.features, "mean_b": self.mean_b,
+                   "source_z": self.source_z.astype(np.float16)}
+        if self.clip_rows is not None:
+            tensors["rows"], tensors["row_offsets"] = _csr([r.tolist() for r in self.clip_rows])
+        if self.shown is not None:
+            tensors["shown"] = self.shown.astype(np.float16)
+            tensors["shown_states"] = self.shown_states.astype(np.float16)
+        save_tensors(folder / TENSORS_FILE, tensors)
+        digest = hashlib.sha256((folder / TENSORS_FILE).read_bytes()).hexdigest()
+        meta = {**self.meta, "labels": list(LABELS), "feature_names": [f.name for f in fields(Clip)],
+                "clips": len(self.clip_captions), "sha256": {TENSORS_FILE: digest}}
+        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=1))
+        return folder
+
+    @classmethod
+    def load(cls, folder: str | Path, grounding_folder: str | Path | None = None,
+             expected_domain: str | None = None) -> CaptionLibrary:
+        """Load and verify: the tensors' checksum, and (given ``grounding_folder``) that the library was cut
+        from that very grounding set."""
+        folder = Path(folder)
+        meta_path, path = folder / META_FILE, folder / TENSORS_FILE
+        if not meta_path.exists() or not path.exists():
+            raise LanguageError(f"no caption library in {folder}; make one with "
+                                f"`rlzero caption --domain {expected_domain or 'DOMAIN'} --publish`")
+        meta = json.loads(meta_path.read_text())
+        if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+            raise LanguageError(f"{meta_path}: not a caption library of format {FORMAT} v{VERSION}")
+        if expected_domain is not None and meta.get("domain") != expected_domain:
+            raise LanguageError(f"{meta_path}: captions of {meta.get('domain')!r}, not {expected_domain!r}")
+        if hashlib.sha256(path.read_bytes()).hexdigest() != meta["sha256"][TENSORS_FILE]:
+            raise LanguageError(f"{path} does not match the checksum in {meta_path}: the file is damaged")
+        if grounding_folder is not None and meta.get("kind") == "grounding":
+            g_meta = json.loads((Path(grounding_folder) / GROUNDING_META).read_text())
+            if g_meta["sha256"] != meta["grounding_sha256"]:
+                raise LanguageError(f"{folder} was cut from another grounding set than {grounding_folder}; "
+                                    f"remake it with `rlzero caption --domain {meta['domain']} --publish`")
+        try:
+            t = load_file(str(path))
+        except SafetensorError as exc:
+            raise LanguageError(f"{path}: {exc}") from exc
+
+        def split(key: str) -> list[np.ndarray]:
+            flat, off = t[key], t[key.rstrip("s") + "_offsets"]
+            return [flat[a:b] for a, b in zip(off[:-1], off[1:])]
+
+        labels = [[meta["labels"][i] for i in ids] for ids in split("labels")]
+        return cls(meta["domain"], meta["kind"], meta["captions"], t["embeddings"].astype(np.float32),
+                   split("captions"), labels, t["features"], t["mean_b"], t["source_z"].astype(np.float32), meta,
+                   clip_rows=split("rows") if "rows" in t else None,
+                   shown=t["shown"].astype(np.float32) if "shown" in t else None,
+                   shown_states=t["shown_states"].astype(np.float32) if "shown_states" in t else None)
+
+    def match(self, prompt: np.ndarray) -> Match:
+        """The clips whose best caption is closest to the unit prompt embedding ``prompt``."""
+        cos = self.embeddings @ np.asarray(prompt, np.float32)
+        scores = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
+        order = np.argsort(-scores, kind="stable")[:MAX_CLIPS]
+        chosen = order[scores[order] >= scores[order[0]] - MARGIN]
+        best = np.argsort(-cos, kind="stable")[:5]
+        return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best])
+
+    def closed_form(self, clips: np.ndarray) -> np.ndarray:
+        """z imitating the union of ``clips``' states: normalise(mean B), from the stored per-clip means
+        (clips of one library hold equally many states, up to a row at a window's edge)."""
+        return z_from_weighted_b(torch.from_numpy(self.mean_b[clips]), torch.ones(len(clips))).numpy()
+
+    def pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(caption embedding, clip's closed-form z, clip id) for every caption of every clip: the mapper's
+        data, as the paper's (a rollout's embedding and the z that imitates it)."""
+        ids = np.concatenate(self.clip_captions)
+        clip = np.repeat(np.arange(len(self.clip_captions)), [len(c) for c in self.clip_captions])
+        z = np.stack([self.closed_form(np.array([i])) for i in range(len(self.clip_captions))])
+        return self.embeddings[ids], z[clip], clip

@@ -1,0 +1,126 @@
+"""Language without a download: poses read off joint positions, captions from them, a caption library that
+finds the clip a prompt describes, and `rlzero prompt` end to end on the committed walker artefacts."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rlzero.bfm import FBConfig, FBModel
+from rlzero.encoders.text import TextEncoder
+from rlzero.language import describe
+from rlzero.language.behaviours import BehaviourConfig, Behaviours
+from rlzero.language.features import Clip, frames
+from rlzero.language.library import CaptionLibrary, LanguageError
+
+# walker qpos: rootz, rootx, rooty, then six joints; rootz 0 is the torso at its built height of 1.3 m
+STANDING = np.zeros(9)
+ON_BACK = np.r_[-1.23, 0.0, -np.pi / 2, np.zeros(6)]  # pitched back 90 degrees, torso resting on the floor
+
+
+def test_poses_are_read_off_joint_positions():
+    f = frames("walker", np.stack([STANDING, ON_BACK]))
+    assert f.height[0] == pytest.approx(1.0) and f.up[0] == pytest.approx(1.0)
+    assert f.feet_down[0] == 2 and not f.trunk_down[0] and not f.airborne[0]
+    assert f.up[1] == pytest.approx(0.0, abs=1e-6) and f.front[1] == pytest.approx(1.0)  # face up
+    assert f.trunk_down[1] and f.height[1] < 0.3
+    with pytest.raises(ValueError, match=r"qpos must have shape \[T, 9\]"):
+        frames("walker", np.zeros((3, 5)))
+
+
+def _clip(qpos: np.ndarray, dt: float = 0.05) -> Clip:
+    return Clip.of(frames("walker", qpos), dt)
+
+
+def test_captions_follow_the_states():
+    still = _clip(np.repeat(STANDING[None], 20, 0))
+    assert describe.labels("walker", still) == ["standing", "still"]
+    walking = np.repeat(STANDING[None], 20, 0)
+    walking[:, 1] = np.linspace(0, 1.9, 20)  # 1.9 m in 0.95 s: a walk (a glide: the feet stay down)
+    assert describe.labels("walker", _clip(walking))[:2] == ["standing", "walk_forward"]
+    back = _clip(np.repeat(ON_BACK[None], 20, 0))
+    assert describe.labels("walker", back)[:2] == ["lying_back", "still"]
+    assert "lying on its back" in describe.captions("walker", back)
+    flip = np.repeat(STANDING[None], 20, 0)
+    flip[:, 2] = np.linspace(0, 2.2 * np.pi, 20)
+    assert "flip_forward" in describe.labels("walker", _clip(flip))
+
+
+def test_every_label_a_rule_gives_has_phrasings():
+    rng = np.random.default_rng(0)
+    fields = Clip.__dataclass_fields__
+    for domain in ("walker", "stickman", "cheetah", "quadruped"):
+        for _ in range(300):
+            c = Clip(**{k: float(rng.uniform(-1.5, 3.5)) for k in fields})
+            c = replace(c, speed=float(rng.uniform(-8, 8)), turns=float(rng.uniform(-2, 2)))
+            for label in describe.labels(domain, c):
+                assert describe.PHRASES[label], label
+            assert len(describe.captions(domain, c)) == len(set(describe.captions(domain, c)))
+
+
+@pytest.fixture(scope="module")
+def text() -> TextEncoder:
+    return TextEncoder()
+
+
+def test_text_encoder_is_offline_and_unit_norm(text):
+    e = text.encode(["stand up", "lie down on your back", "stand up"])
+    assert e.shape == (3, 384) and np.allclose(np.linalg.norm(e, axis=1), 1, atol=1e-5)
+    np.testing.assert_allclose(e[0], e[2], atol=1e-6)
+    assert e[0] @ text.encode(["standing upright"])[0] > e[0] @ e[1]
+
+
+def _library(text: TextEncoder) -> tuple[CaptionLibrary, FBModel, np.ndarray]:
+    """A behaviours library of three rollouts (standing, on its back, standing) on a tiny FB model."""
+    model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
+                    "walker").eval()
+    qpos = np.stack([np.repeat(p[None], 11, 0) for p in (STANDING, ON_BACK, STANDING)])
+    states = np.random.default_rng(0).normal(size=(3, 11, 24)).astype(np.float32)
+    z = model.sample_z(3)
+    library = CaptionLibrary.from_behaviours("walker", Behaviours(z, qpos, states), model, text, BehaviourConfig())
+    return library, model, states
+
+
+def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
+    library, model, states = _library(text)
+    standing = library.match(text.encode(["get up and stand"])[0])
+    assert set(standing.clips.tolist()) == {0, 2} and standing.warning() is None
+    lying = library.match(text.encode(["lie down on your back"])[0])
+    assert lying.clips.tolist() == [1]
+    # the stored per-clip means give the closed form of the clip's states
+    np.testing.assert_allclose(library.closed_form(np.array([1])), model.imitation_inference(states[1]), atol=1e-4)
+    far = library.match(text.encode(["compose a sonnet about tax law"])[0])
+    assert far.warning() is not None and "nearest" in far.warning()
+    library.save(tmp_path / "lib")
+    loaded = CaptionLibrary.load(tmp_path / "lib", expected_domain="walker")
+    assert loaded.captions == library.captions and loaded.clip_labels == library.clip_labels
+    np.testing.assert_allclose(loaded.mean_b, library.mean_b)
+
+
+def test_a_damaged_or_foreign_library_is_refused(text, tmp_path):
+    library, _, _ = _library(text)
+    folder = library.save(tmp_path / "lib")
+    with pytest.raises(LanguageError, match="not 'cheetah'"):
+        CaptionLibrary.load(folder, expected_domain="cheetah")
+    data = bytearray((folder / "captions.safetensors").read_bytes())
+    data[-10] ^= 0xFF
+    (folder / "captions.safetensors").write_bytes(bytes(data))
+    with pytest.raises(LanguageError, match="damaged"):
+        CaptionLibrary.load(folder)
+    with pytest.raises(LanguageError, match="rlzero caption --domain walker"):
+        CaptionLibrary.load(tmp_path / "none", expected_domain="walker")
+
+
+def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "rlzero.cli", "prompt", "stand up", "--domain", "walker",
+                        "--task", "stand", "--out", str(tmp_path / "o"), "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
+    assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]
+    assert summary["return"] > 0 and summary["distinct_states"] > 1
