@@ -39,7 +39,7 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3")
 ROUTES = ("behaviours", "captions", "captions-search", "mapper", "random")
 Check = Callable[[Clip], bool]
 
@@ -207,6 +207,37 @@ def prompts() -> list[Prompt]:
         P(q, "stand on all fours and stay still", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout2", "stand"),
         P(q, "lie down on your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout2"),
         P(q, "be completely still", still(q), "heldout2"),
+        # a third held-out set, written before the libraries of 800 z rollouts were measured
+        P(w, "stay on your feet", standing(w), "heldout3", "stand"),
+        P(w, "take a walk", walking(w), "heldout3", "walk"),
+        P(w, "lie on the floor facing down", on_front, "heldout3"),
+        P(w, "lie down and rest on your back", on_back, "heldout3"),
+        P(w, "crouch down", squatting, "heldout3"),
+        P(w, "kneel and hold still", kneeling, "heldout3"),
+        P(w, "flip over", flipping, "heldout3"),
+        P(w, "spread your legs wide", lambda x: x.feet_apart > 0.8, "heldout3"),
+        P(w, "step backwards", backwards(w), "heldout3"),
+        P(w, "remain still", still(w), "heldout3"),
+        P(s, "stay on your feet", standing(s), "heldout3", "stand"),
+        P(s, "take a walk", walking(s), "heldout3", "walk"),
+        P(s, "lie on the floor facing down", on_front, "heldout3"),
+        P(s, "lie down and rest on your back", on_back, "heldout3"),
+        P(s, "reach up with both arms", lambda x: x.hands_up >= 1.5, "heldout3"),
+        P(s, "take a seat on the ground", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout3"),
+        P(s, "kneel and hold still", kneeling, "heldout3"),
+        P(s, "go upside down", lambda x: x.up < -0.5 and x.height > 0.3, "heldout3"),
+        P(s, "step backwards", backwards(s), "heldout3"),
+        P(s, "remain still", still(s), "heldout3"),
+        P(c, "dash forward at full speed", running(c), "heldout3", "run"),
+        P(c, "lie on your back", lambda x: x.up < -0.5, "heldout3"),
+        P(c, "stand up tall on your back legs", lambda x: x.front > 0.6, "heldout3"),
+        P(c, "back up", backwards(c), "heldout3"),
+        P(c, "hold completely still", still(c), "heldout3"),
+        P(q, "turn upside down", lambda x: x.up < -0.5, "heldout3"),
+        P(q, "walk along", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout3", "walk"),
+        P(q, "stand tall on four legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout3", "stand"),
+        P(q, "fall onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout3"),
+        P(q, "hold completely still", still(q), "heldout3"),
     ]
 
 
