@@ -462,3 +462,22 @@ def test_discriminator_inference_agrees_with_closed_form_on_toy():
     assert cos(z_disc, closed) > cos(z_disc, model.imitation_inference(-expert))
     shift = model.backward(expert).mean(0) - model.backward(dataset).mean(0)
     assert cos(z_disc, shift) > 0.9
+
+
+def test_flipped_bytes_inside_the_weights_are_refused(tmp_path):
+    """A readable file of the right shapes with changed values: only the recorded sha256 can tell."""
+    model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8), "walker")
+    folder = model.save(tmp_path / "m")
+    FBModel.load(folder)
+    weights = folder / "model.safetensors"
+    data = bytearray(weights.read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 64] = bytes(b ^ 0x5A for b in data[middle : middle + 64])
+    weights.write_bytes(bytes(data))
+    with pytest.raises(CheckpointError, match=r"model.safetensors is damaged or was replaced"):
+        FBModel.load(folder)
+    meta = json.loads((folder / "config.json").read_text())
+    del meta["sha256"]
+    (folder / "config.json").write_text(json.dumps(meta))
+    with pytest.raises(CheckpointError, match="records no sha256"):
+        FBModel.load(folder)

@@ -4,6 +4,7 @@ the problem and what to do (the command that makes a missing artefact, what a pr
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -81,8 +82,28 @@ def test_broken_video_names_the_file_and_reason_without_ffmpegs_log(tmp_path):
     broken = tmp_path / "broken.mp4"
     broken.write_bytes(b"\0" * 500)
     err = _run("imitate", str(broken), "--domain", "walker")
-    assert err.startswith(f"error: cannot read {broken} as a video or image sequence") and "no moov atom" in err
+    assert err.startswith(f"error: {broken} is not a video this reader knows") and "00 00 00 00" in err
+    truncated = tmp_path / "cut.mp4"
+    truncated.write_bytes(Path(REFERENCE).read_bytes()[:2000])  # an mp4 cut off before its index
+    err = _run("imitate", str(truncated), "--domain", "walker")
+    assert err.startswith(f"error: cannot read {truncated} as a video or image sequence") and "moov" in err
     assert "ffmpeg version" not in err
+
+
+@pytest.mark.parametrize(("content", "message"), [(b"", "is empty (0 bytes)"),
+                                                  (b"hello, not a video\n", "is a text file (19 bytes), not a video")])
+def test_empty_or_text_file_named_mp4_says_what_it_is(tmp_path, content, message):
+    fake = tmp_path / "clip.mp4"
+    fake.write_bytes(content)
+    assert _run("imitate", str(fake), "--domain", "walker") == f"error: {fake} {message}\n"
+
+
+def test_an_out_that_is_a_file_is_refused_before_any_work(tmp_path):
+    taken = tmp_path / "summary.txt"
+    taken.write_text("mine")
+    assert _run("imitate", str(REFERENCE), "--domain", "walker", "--out", str(taken)) == (
+        f"error: --out {taken} is a file; name a folder for the outputs\n")
+    assert taken.read_text() == "mine"
 
 
 def test_missing_video_file(tmp_path):

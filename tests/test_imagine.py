@@ -158,7 +158,7 @@ def test_save_load_round_trip_gives_identical_outputs(trained, pixels, walker, t
     with pytest.raises(ImagineError, match="for domain 'walker', not 'cheetah'"):
         ImagineModel.load(tmp_path / "m", expected_domain="cheetah")
     (tmp_path / "m" / "model.safetensors").write_bytes(b"broken")
-    with pytest.raises(ImagineError, match="unreadable or truncated"):
+    with pytest.raises(ImagineError, match="model.safetensors is damaged or was replaced"):
         ImagineModel.load(tmp_path / "m")
     with pytest.raises(ImagineError, match="config.json: missing"):
         ImagineModel.load(tmp_path / "nothing")

@@ -155,3 +155,13 @@ def test_outputs_of_a_prompt_include_the_imagined_video(artefacts, tmp_path):
     assert iio.imread(tmp_path / "imagined.mp4").shape == (16, 128, 128, 3)
     assert summary["return"] is None
     assert json.loads((tmp_path / "summary.json").read_text())["outputs"] == summary["outputs"]
+
+
+def test_wrong_arguments_fail_with_what_was_expected():
+    from rlzero.imitate import Policy
+
+    rz = RLZero.load("walker")
+    with pytest.raises(TypeError, match="video must be a path or frames .* not int"):
+        rz.from_video(42)
+    with pytest.raises(ValueError, match="episodes must be at least 1, got 0"):
+        Policy(rz.model, rz.model.sample_z(1)[0]).rollout(episodes=0)

@@ -125,7 +125,7 @@ def test_a_video_shorter_than_k_repeats_its_first_frame(walker, walker_index):
 def test_unreadable_and_empty_videos_are_refused(tmp_path):
     (tmp_path / "broken.mp4").write_text("not a video")
     (tmp_path / "empty").mkdir()
-    for path, match in ((tmp_path / "broken.mp4", "cannot read"), (tmp_path / "empty", "holds no images"),
+    for path, match in ((tmp_path / "broken.mp4", "is a text file"), (tmp_path / "empty", "holds no images"),
                         (tmp_path / "missing.gif", "does not exist")):
         with pytest.raises(VideoError, match=match):
             load_video(path)

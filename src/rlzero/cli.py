@@ -103,6 +103,24 @@ def info(dataset: Path = typer.Argument(..., help="dataset folder")) -> None:
                            "state_dim": m.state_dim, "action_dim": m.action_dim, "physics_dim": m.physics_dim}))
 
 
+@app.command()
+def verify(path: Path = typer.Argument(Path("artifacts"), help="a folder: every artefact under it is checked")) -> None:
+    """Check models, grounding sets, caption libraries and datasets against the checksums written with them."""
+    from .verify import VerifyError
+    from .verify import verify as run
+
+    try:
+        results = run(path)
+    except VerifyError as exc:
+        fail(str(exc))
+    if not results:
+        fail(f"no rlzero artefact under {path}")
+    for folder, what, problem in results:
+        typer.echo(f"{'ok  ' if not problem else 'FAIL'} {folder}: {what or problem}")
+    if any(problem for _, _, problem in results):
+        raise typer.Exit(2)
+
+
 @app.command("export-exorl")
 def export_exorl(
     dataset: Path = typer.Option(...),
@@ -356,8 +374,8 @@ def prompt(
     seed: int = typer.Option(0),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
-    """Prompt -> policy, no training: the prompt's nearest captioned clips of the agent's own experience (or an
-    imagined clip, or a video prompt) are imitated, then rolled out."""
+    """Prompt -> policy, no training: by default the z whose own rollout is captioned nearest the prompt (or the
+    matched clips imitated, an imagined clip, or a video prompt), then rolled out."""
     if video is not None:
         if text:
             fail("give either a text PROMPT or --video, not both")
@@ -375,6 +393,15 @@ def prompt(
     _request(lambda rz: rz.from_prompt(text, method=method, route=route), stage, domain=domain,
              out=out, task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
              as_json=as_json)
+
+
+def _check_output_folder(out: Path) -> None:
+    """Refuse an --out that cannot become the outputs' folder before any work, not after it."""
+    if out.exists() and not out.is_dir():
+        fail(f"--out {out} is a file; name a folder for the outputs")
+    parent = next((p for p in [out, *out.parents] if p.exists()), Path("."))
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        fail(f"--out {out}: cannot write in {parent}")
 
 
 def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str, model: Path | None,
@@ -396,6 +423,7 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
         fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     if method not in METHODS:
         fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    _check_output_folder(out)
     console = Console(stderr=True)
     try:
         with console.status(f"loading the {domain} model and projection index"):

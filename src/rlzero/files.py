@@ -7,6 +7,7 @@ load with the same kind of message: the file at fault and what is wrong with it.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -65,13 +66,37 @@ def save_tensors(path: str | os.PathLike, tensors: dict[str, torch.Tensor | np.n
         save_file({k: torch.as_tensor(v).detach().contiguous() for k, v in tensors.items()}, str(tmp))
 
 
+def file_sha256(path: str | os.PathLike) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def save_model_folder(folder: str | os.PathLike, meta: dict[str, Any], module: nn.Module) -> Path:
-    """Write the weights, then ``config.json`` (a folder with a config always has its weights)."""
+    """Write the weights, then ``config.json`` with their sha256 (a folder with a config always has its
+    weights, and loading checks they are the ones written)."""
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     save_tensors(out / WEIGHTS_FILE, module.state_dict())
+    meta = {**meta, "sha256": {WEIGHTS_FILE: file_sha256(out / WEIGHTS_FILE)}}
     atomic_write_text(out / CONFIG_FILE, json.dumps(meta, indent=2))
     return out
+
+
+def verify_weights(folder: str | os.PathLike, meta: dict[str, Any], error: type[Exception]) -> None:
+    """Raise ``error`` unless ``model.safetensors`` has the sha256 its ``config.json`` records: flipped bytes
+    inside a tensor leave a readable file of the right shapes, so only the checksum tells."""
+    root = Path(folder)
+    recorded = (meta.get("sha256") or {}).get(WEIGHTS_FILE)
+    if recorded is None:
+        raise error(f"{root / CONFIG_FILE} records no sha256 of {WEIGHTS_FILE}, so its weights cannot be checked; "
+                    "save the model again with this version of rlzero")
+    actual = file_sha256(root / WEIGHTS_FILE)
+    if actual != recorded:
+        raise error(f"{root / WEIGHTS_FILE} is damaged or was replaced: its sha256 {actual[:16]}... is not the "
+                    f"{recorded[:16]}... recorded in {root / CONFIG_FILE}")
 
 
 def read_model_folder(
@@ -87,7 +112,8 @@ def read_model_folder(
     """Check a model folder's files, format tag and version; return its metadata and ``parse(meta)``.
 
     Every problem raises ``error`` naming the file: a missing file (with ``hint`` on how one is made), a
-    config that is not JSON, of another format or version, or that ``parse`` rejects.
+    config that is not JSON, of another format or version, or that ``parse`` rejects, and weights whose
+    sha256 is not the one recorded.
     """
     root = Path(folder)
     cfg_path, weights_path = root / CONFIG_FILE, root / WEIGHTS_FILE
@@ -106,6 +132,7 @@ def read_model_folder(
         parsed = parse(meta)
     except (ValueError, KeyError, TypeError) as err:
         raise error(f"{cfg_path}: invalid {what} config: {err}") from err
+    verify_weights(root, meta, error)
     return meta, parsed
 
 

@@ -57,14 +57,14 @@ from .project.state_index import ENCODER_NAME, StateIndex
 DEFAULT_ENCODER = ENCODER_NAME
 Projector = StateIndex | FrameIndexProjector
 GOAL_CANDIDATES = 2  # goal z's of the most often projected states, among the search's candidates
-#: How a text prompt becomes a z. ``captions``: the grounding clips whose captions are
-#: nearest the prompt, imitated; ``behaviours``: the z whose own rollouts from fresh resets are captioned
-#: nearest the prompt, replayed; ``mapper``: the prompt's embedding straight to z by an MLP
-#: trained on (caption, clip z) pairs, imagination-free; ``imagine``: the paper's chain, a video model conditioned on
-#: a video-language encoder's text embedding (needs that encoder's weights).
+#: How a text prompt becomes a z. ``behaviours``: the z whose own rollout from a fresh reset is captioned
+#: nearest the prompt, replayed; ``captions``: the grounding clips whose captions are nearest, imitated;
+#: ``mapper``: the prompt's embedding straight to z by an MLP trained on the behaviours' (caption,
+#: closed-form z) pairs, imagination-free; ``imagine``: the paper's chain, a video model conditioned on a
+#: video-language encoder's text embedding (needs that encoder's weights).
 ROUTES = ("behaviours", "captions", "mapper", "imagine")
 #: The default by a rule fixed before the numbers: the most successes on the dev prompts among the routes
-#: that answer within a second (behaviours 12 of 29, captions 9, mapper 9; benchmarks/results/language.md)
+#: that answer within a second (behaviours 12 of 29, captions 9, mapper 9; docs/results.md)
 DEFAULT_ROUTE = "behaviours"
 SHOWN_FRAMES = 64  # frames of the retrieved clips rendered for the outputs
 
@@ -165,6 +165,9 @@ class RLZero:
         timed apart as ``frames_s``: the policy needs states only, and each episode's frames are a 12 MB
         chunk to decode. ``with_frames=False`` skips them.
         """
+        if not isinstance(video, (str, Path, np.ndarray, list, tuple)):
+            raise TypeError(f"video must be a path or frames (an array [T, H, W, 3] or a list of frames), "
+                            f"not {type(video).__name__}")
         timings: dict[str, float] = {}
         start = time.perf_counter()
         frames = load_video(video) if isinstance(video, (str, Path)) else video

@@ -66,4 +66,6 @@ class Policy:
     def rollout(self, *, task: str | None = None, episodes: int = 1, seed: int = 0,
                 steps: int | None = None) -> Rollouts:
         """Episodes of this policy; returns are those of ``task`` (the domain's first task by default)."""
+        if episodes < 1:
+            raise ValueError(f"episodes must be at least 1, got {episodes}")
         return rollout(self.domain, self.act, task=task, episodes=episodes, seed=seed, steps=steps)

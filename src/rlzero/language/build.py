@@ -21,7 +21,7 @@ from .behaviours import BehaviourConfig, roll_out_behaviours
 from .library import CaptionLibrary
 
 MAPPER_DIR = "mapper"
-BEHAVIOURS = 400  # z's rolled out from resets: the first of the grounding set's table (half random, half goal)
+BEHAVIOURS = 800  # z's rolled out from resets: the grounding set's table (half random, half goal)
 MAPPER_HIDDEN = 256  # the paper's mapper has 512; a quarter of the weights (1 MB) fits the few hundred captions
 
 

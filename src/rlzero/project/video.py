@@ -21,6 +21,32 @@ class VideoError(ValueError):
     """A query video that cannot be read or is not a sequence of images."""
 
 
+# the first bytes of the containers and images imageio reads here: (offset, signature)
+SIGNATURES = ((4, b"ftyp"), (4, b"moov"), (4, b"mdat"), (4, b"free"), (4, b"wide"), (4, b"skip"),
+              (0, b"\x1aE\xdf\xa3"), (0, b"RIFF"), (0, b"GIF8"), (0, b"\x89PNG"), (0, b"\xff\xd8\xff"),
+              (0, b"OggS"), (0, b"FLV"), (0, b"\x00\x00\x01\xba"))
+TS_PACKET = 188  # MPEG transport streams: a 0x47 sync byte every 188 bytes
+
+
+def _check_container(path: Path) -> None:
+    """An empty or plainly non-video file gets its own message, not the decoder's guess (an mp4 of text
+    read as "interrupted before its index was written, e.g. the camera lost power")."""
+    size = path.stat().st_size
+    if size == 0:
+        raise VideoError(f"{path} is empty (0 bytes)")
+    with path.open("rb") as f:
+        head = f.read(2 * TS_PACKET + 1)
+    if any(head[at : at + len(sig)] == sig for at, sig in SIGNATURES):
+        return
+    if len(head) > TS_PACKET and head[0] == head[TS_PACKET] == 0x47:
+        return
+    printable = sum(32 <= b < 127 or b in (9, 10, 13) for b in head[:64])
+    if printable == len(head[:64]):
+        raise VideoError(f"{path} is a text file ({size} bytes), not a video")
+    raise VideoError(f"{path} is not a video this reader knows (mp4/mov, webm/mkv, avi, gif, ogg, flv, mpeg, "
+                     f"mpeg-ts, png, jpeg): its first bytes are {head[:8].hex(' ')}")
+
+
 def load_video(path: str | Path) -> list[np.ndarray]:
     """Frames of an mp4/gif/... file or of a folder of images (sorted by name), as read, unconverted."""
     import imageio.v3 as iio
@@ -39,6 +65,7 @@ def load_video(path: str | Path) -> list[np.ndarray]:
             except Exception as exc:  # imageio raises per-plugin types
                 raise VideoError(f"cannot read image {f}: {exc}") from exc
         return frames
+    _check_container(path)
     try:
         frames = [np.asarray(f) for f in iio.imiter(path)]
     except Exception as exc:  # imageio raises per-plugin types
