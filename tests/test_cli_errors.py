@@ -136,3 +136,9 @@ def test_set_overrides_are_typed_and_a_bad_value_is_named():
         parse_overrides(["bf16=flase"], FBConfig)
     with pytest.raises(ValueError, match="expected key=value with key one of"):
         parse_overrides(["z_dim=8"], FBConfig, exclude=("z_dim",))
+
+
+def test_a_method_on_a_route_that_imitates_nothing_is_refused():
+    err = _run("prompt", "stand up", "--domain", "walker", "--method", "search")
+    assert err == ("error: --method search imitates states; the behaviours route gives a z without them "
+                   "(use --route captions or --route imagine)\n")

@@ -389,6 +389,9 @@ def prompt(
 
     if route not in ROUTES:
         fail(f"unknown --route {route!r}; choose one of: {', '.join(ROUTES)}")
+    if route in ("behaviours", "mapper") and method != IMAGINED_METHOD:
+        fail(f"--method {method} imitates states; the {route} route gives a z without them "
+             "(use --route captions or --route imagine)")
     stage = "imagining, projecting and imitating" if route == "imagine" else "matching captions"
     _request(lambda rz: rz.from_prompt(text, method=method, route=route), stage, domain=domain,
              out=out, task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,

@@ -252,6 +252,9 @@ class RLZero:
         """
         if route not in ROUTES:
             raise ValueError(f"unknown route {route!r}; choose one of: {', '.join(ROUTES)}")
+        if route in ("behaviours", "mapper") and method != IMAGINED_METHOD:
+            raise ValueError(f"the {route} route gives a z without imitating states, so method {method!r} does "
+                             "not apply; use route 'captions' or 'imagine' to choose an imitation method")
         if route != "imagine":
             return self._from_captions(prompt, route, method, with_frames)
         imaginer = self.imaginer()
