@@ -192,12 +192,15 @@ class CaptionLibrary:
         if not meta_path.exists() or not path.exists():
             raise LanguageError(f"no caption library in {folder}; make one with "
                                 f"`rlzero caption --domain {expected_domain or 'DOMAIN'} --publish`")
-        meta = json.loads(meta_path.read_text())
-        if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+        try:
+            meta = json.loads(meta_path.read_text())
+        except ValueError as exc:
+            raise LanguageError(f"{meta_path}: not JSON: {exc}") from exc
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT or meta.get("version") != VERSION:
             raise LanguageError(f"{meta_path}: not a caption library of format {FORMAT} v{VERSION}")
         if expected_domain is not None and meta.get("domain") != expected_domain:
             raise LanguageError(f"{meta_path}: captions of {meta.get('domain')!r}, not {expected_domain!r}")
-        if hashlib.sha256(path.read_bytes()).hexdigest() != meta["sha256"][TENSORS_FILE]:
+        if hashlib.sha256(path.read_bytes()).hexdigest() != (meta.get("sha256") or {}).get(TENSORS_FILE):
             raise LanguageError(f"{path} does not match the checksum in {meta_path}: the file is damaged")
         if grounding_folder is not None and meta.get("kind") == "grounding":
             g_meta = json.loads((Path(grounding_folder) / GROUNDING_META).read_text())
