@@ -149,6 +149,35 @@ def test_upload_limits_and_bad_requests_over_http(server):
     assert set(outputs.iterdir()) == before  # refused requests leave no folders behind
 
 
+def _form(name: str, data: bytes, content_type: str = "video/mp4") -> tuple[bytes, dict]:
+    """A multipart/form-data body with one file field, as `curl -F video=@NAME` sends it."""
+    boundary = "rlzeroBoundary7MA4YWxk"
+    body = (f"--{boundary}\r\nContent-Disposition: form-data; name=\"video\"; filename=\"{name}\"\r\n"
+            f"Content-Type: {content_type}\r\n\r\n").encode() + data + f"\r\n--{boundary}--\r\n".encode()
+    return body, {"Content-Type": f"multipart/form-data; boundary={boundary}", "Content-Length": str(len(body))}
+
+
+def test_multipart_uploads_work_like_raw_ones(server):
+    url, outputs = server
+    before = set(outputs.iterdir())
+    status, answer = _post(url, "/api/video?domain=walker&task=stand", *_form("clip.mp4", REFERENCE.read_bytes()))
+    assert status == 200, answer
+    assert answer["frames"] == 32 and answer["task"] == "stand" and 0 <= answer["return"] <= 1000
+    status, answer = _post(url, "/api/video?domain=walker", *_form("notes.txt", b"hello", "text/plain"))
+    assert status == 400 and "'notes.txt' is not a video" in answer["error"]
+    body, headers = _form("big.mp4", b"\0" * 1_200_000)
+    status, answer = _post(url, "/api/video?domain=walker", body, headers)
+    assert status == 413 and "up to 1.0 MB" in answer["error"]
+    no_file = b"--b\r\nContent-Disposition: form-data; name=\"note\"\r\n\r\nhi\r\n--b--\r\n"
+    status, answer = _post(url, "/api/video?domain=walker", no_file,
+                           {"Content-Type": "multipart/form-data; boundary=b", "Content-Length": str(len(no_file))})
+    assert status == 400 and "the form holds no file" in answer["error"]
+    status, answer = _post(url, "/api/video?domain=walker", (c for c in [body[:100]]),
+                           {"Content-Type": headers["Content-Type"]})  # chunked, no declared length
+    assert status == 411 and "must declare its Content-Length" in answer["error"]
+    assert len(set(outputs.iterdir()) - before) == 1  # only the accepted upload left a folder
+
+
 def test_decoding_an_upload_caps_its_frames(tmp_path):
     import numpy as np
 

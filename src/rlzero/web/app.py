@@ -25,6 +25,7 @@ from pathlib import Path
 from fastapi import FastAPI, Request
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
+from starlette.datastructures import UploadFile as StarletteUploadFile
 from pydantic import BaseModel
 
 from ..bfm import CheckpointError
@@ -67,6 +68,34 @@ def _error(status: int, message: str) -> JSONResponse:
     return JSONResponse({"error": message}, status_code=status)
 
 
+FORM_OVERHEAD = 64_000  # bytes a multipart body may hold beyond its file: boundaries, headers, small fields
+
+
+async def _form_file(request: Request, declared: int | None, limit: int):
+    """(name, content type, size, chunks) of a multipart form's one file. The form is parsed (spooled to disk)
+    before the file can be looked at, so its declared length is checked first: a form without one is
+    refused rather than read without a bound."""
+    if declared is None:
+        raise UploadError(411, "a multipart upload must declare its Content-Length")
+    if declared > limit + FORM_OVERHEAD:
+        raise UploadError(413, f"the upload is {declared / 1e6:.1f} MB; this server accepts videos up to "
+                               f"{limit / 1e6:.1f} MB (rlzero serve --max-upload-mb)")
+    try:
+        form = await request.form(max_files=1, max_fields=8)
+    except Exception as exc:  # starlette raises several types for a malformed body
+        raise UploadError(400, f"the multipart form could not be read ({type(exc).__name__}: {exc})") from exc
+    files = [v for v in form.values() if isinstance(v, StarletteUploadFile)]
+    if not files:
+        raise UploadError(400, "the form holds no file; send the video as a file field, e.g. -F video=@clip.mp4")
+    upload = files[0]
+
+    async def chunks():
+        while block := await upload.read(1 << 20):
+            yield block
+
+    return Path(upload.filename or "upload.mp4").name, upload.content_type or "", upload.size, chunks()
+
+
 def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
     """The app for ``config``; ``service`` defaults to one that loads the committed artefacts."""
     outputs = config.outputs or Path(tempfile.mkdtemp(prefix="rlzero-web-"))
@@ -105,19 +134,25 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
 
     @app.post("/api/video")
     async def video(request: Request, domain: str, task: str | None = None, filename: str = "upload.mp4"):
+        """The video as the raw body (``filename`` names it), or as the one file of a multipart form (what
+        ``curl -F video=@clip.mp4`` and browsers' forms send)."""
         name = Path(filename).name or "upload.mp4"
         declared = request.headers.get("content-length")
+        size = int(declared) if declared and declared.isdigit() else None
+        content_type = request.headers.get("content-type", "")
         try:
             service.check(domain, task or None)
-            suffix = check_upload(name, request.headers.get("content-type", ""),
-                                  int(declared) if declared and declared.isdigit() else None,
-                                  config.max_upload_bytes)
+            if content_type.startswith("multipart/form-data"):
+                name, content_type, size, chunks = await _form_file(request, size, config.max_upload_bytes)
+            else:
+                chunks = request.stream()
+            suffix = check_upload(name, content_type, size, config.max_upload_bytes)
         except UploadError as exc:
             return _error(exc.status, str(exc))
         rid, folder = service.new_folder()
         path = folder / f"upload{suffix}"
         try:
-            await save_stream(request.stream(), path, name, config.max_upload_bytes)
+            await save_stream(chunks, path, name, config.max_upload_bytes)
         except UploadError as exc:
             shutil.rmtree(folder, ignore_errors=True)
             return _error(exc.status, str(exc))
