@@ -206,3 +206,12 @@ def test_service_keeps_only_the_newest_request_folders(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["notes", made[2].name, made[3].name])
     assert Service(("walker",), tmp_path, keep_outputs=0).new_folder()[1].exists()
     assert len([p for p in tmp_path.iterdir()]) == 4
+
+
+def test_error_messages_do_not_show_the_servers_folders(tmp_path):
+    from rlzero.artifacts import artifacts_root
+    from rlzero.web.app import public_message
+
+    message = f"no caption library for walker at {artifacts_root() / 'walker' / 'language'}; see {tmp_path / 'x'}"
+    assert public_message(message, tmp_path) == (
+        "no caption library for walker at artifacts/walker/language; see outputs/x")

@@ -28,6 +28,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.datastructures import UploadFile as StarletteUploadFile
 from pydantic import BaseModel
 
+from ..artifacts import artifacts_root
 from ..bfm import CheckpointError
 from ..pipeline import ArtefactError, RLZero
 from ..project import EmbeddingError, VideoError
@@ -64,8 +65,14 @@ class PromptRequest(BaseModel):
     task: str | None = None
 
 
-def _error(status: int, message: str) -> JSONResponse:
-    return JSONResponse({"error": message}, status_code=status)
+def public_message(message: str, outputs: Path) -> str:
+    """``message`` without the server's own folders: the artefacts root and the outputs folder are named as
+    the user knows them (``artifacts/``, ``outputs/``), not by their absolute paths on this machine."""
+    root = artifacts_root()
+    for folder, name in ((root.resolve(), "artifacts"), (root, "artifacts"), (outputs.resolve(), "outputs"),
+                         (outputs, "outputs")):
+        message = message.replace(str(folder), name)
+    return message
 
 
 FORM_OVERHEAD = 64_000  # bytes a multipart body may hold beyond its file: boundaries, headers, small fields
@@ -107,6 +114,9 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
         service = Service(config.domains, outputs, seed=config.seed, loader=load, keep_outputs=config.keep_outputs)
     app = FastAPI(title="RLZero", docs_url=None, redoc_url=None)
     app.state.service = service
+
+    def _error(status: int, message: str) -> JSONResponse:
+        return JSONResponse({"error": public_message(message, outputs)}, status_code=status)
 
     async def in_worker(rid: str, folder: Path, fn) -> JSONResponse:
         """Run the pipeline call ``fn`` on the service's worker; every failure becomes a clear JSON error."""
