@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +33,7 @@ from .data import Dataset
 from .data.render import render_physics
 from .encoders import EncoderError
 from .encoders.text import TextEncoder
-from .envs import get_domain, make
+from .envs import get_domain
 from .evaluate.video import rollout_frames, write_strip, write_video
 from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from .files import atomic_write_text, save_tensors
@@ -46,7 +45,7 @@ from .imitate.search import search_z
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
-from .project.grounding import GroundingError
+from .project.grounding import GroundingError, physics_from_qpos
 from .project.projection import FrameIndexProjector
 from .project.state_index import ENCODER_NAME, StateIndex
 
@@ -67,12 +66,6 @@ ROUTES = ("behaviours", "captions", "mapper", "imagine")
 #: that answer within a second (behaviours 12 of 29, captions 9, mapper 9; docs/results.md)
 DEFAULT_ROUTE = "behaviours"
 SHOWN_FRAMES = 64  # frames of the retrieved clips rendered for the outputs
-
-
-@lru_cache(maxsize=None)
-def physics_size(domain: str) -> int:
-    """Length of a domain's full physics state (an environment costs ~80 ms to build, so once)."""
-    return int(make(domain).physics_state().shape[0])
 
 
 class ArtefactError(RuntimeError):
@@ -292,9 +285,7 @@ class RLZero:
             rows = np.repeat(found.clips, library.shown.shape[1])
             per_clip = [library.shown.shape[1]] * len(found.clips)
             states = library.shown_states[found.clips].reshape(len(rows), -1)
-            qpos = library.shown[found.clips].reshape(len(rows), -1)
-            physics = np.zeros((len(rows), physics_size(self.domain)))
-            physics[:, : qpos.shape[1]] = qpos
+            physics = physics_from_qpos(self.domain, library.shown[found.clips].reshape(len(rows), -1))
         sims = np.repeat(found.scores, per_clip).astype(np.float32)
         projection = Projection(states, physics, rows, sims, np.ones(len(rows), bool),
                                 np.zeros((0, 64, 64, 3), np.uint8), None)

@@ -19,6 +19,7 @@ from safetensors.numpy import load_file
 from ..bfm import FBModel
 from ..evaluate.rollout import rollout
 from ..files import atomic_write_text, save_tensors
+from ..project.grounding import qpos_dim
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,7 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
     if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
         raise ValueError(f"{folder} holds behaviour rollouts of another setting ({meta_path})")
     atomic_write_text(meta_path, json.dumps(meta))
-    nq = None
+    nq = qpos_dim(model.domain)
     parts = []
     for first in range(0, len(z), cfg.batch):
         path = folder / f"chunk-{first // cfg.batch:04d}.safetensors"
@@ -55,16 +56,9 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
             runs = rollout(model.domain, lambda s, zs=zs: model.act(s, zs), episodes=len(zs),
                            seed=cfg.seed * 100_003 + first, steps=cfg.steps)
             keep = slice(cfg.keep_from, cfg.steps + 1, cfg.stride)
-            nq = nq or _nq(model.domain)
             save_tensors(path, {"z": zs, "qpos": runs.physics[:, keep, :nq].astype(np.float32),
                                 "states": runs.states[:, keep].astype(np.float32)})
             if progress:
                 print(f"behaviours {model.domain}: {min(first + cfg.batch, len(z))}/{len(z)}", flush=True)
         parts.append(load_file(str(path)))
     return Behaviours(*(np.concatenate([p[k] for p in parts]) for k in ("z", "qpos", "states")))
-
-
-def _nq(domain: str) -> int:
-    from ..project.grounding import qpos_dim
-
-    return qpos_dim(domain)

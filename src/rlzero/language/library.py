@@ -12,7 +12,6 @@ its grounding set by the latter's checksum, since it stores row numbers into it.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -24,8 +23,9 @@ from safetensors.numpy import load_file
 
 from ..bfm import FBModel
 from ..bfm.model import z_from_weighted_b
+from ..bfm.networks import project_z
 from ..encoders.text import TextEncoder
-from ..files import atomic_write_text, save_tensors
+from ..files import atomic_write_text, file_sha256, save_tensors
 from ..project.grounding import META_FILE as GROUNDING_META
 from ..project.grounding import GroundingSet
 from . import describe
@@ -120,15 +120,16 @@ class CaptionLibrary:
     shown_states: np.ndarray | None = None  # behaviours: [clips, SHOWN, state_dim] the states there
 
     @classmethod
-    def _captioned(cls, domain: str, kind: str, clips: list[Clip], captions: list[list[str]],
-                   labels: list[list[str]], encoder: TextEncoder, mean_b: np.ndarray, source_z: np.ndarray,
-                   meta: dict, **where) -> CaptionLibrary:
+    def _captioned(cls, domain: str, kind: str, clips: list[Clip], encoder: TextEncoder, mean_b: np.ndarray,
+                   source_z: np.ndarray, meta: dict, **where) -> CaptionLibrary:
+        """Caption ``clips``, embed the unique captions once, and assemble the library."""
         vocab: dict[str, int] = {}
-        ids = [[vocab.setdefault(t, len(vocab)) for t in text] for text in captions]
+        ids = [[vocab.setdefault(t, len(vocab)) for t in describe.captions(domain, c)] for c in clips]
         meta = {"format": FORMAT, "version": VERSION, "domain": domain, "kind": kind, "encoder": encoder.spec,
                 **meta, "captions": list(vocab)}
         return cls(domain, kind, list(vocab), encoder.encode(list(vocab)), [np.array(c, np.int32) for c in ids],
-                   labels, np.array([[getattr(c, f.name) for f in fields(Clip)] for c in clips], np.float32),
+                   [describe.labels(domain, c) for c in clips],
+                   np.array([[getattr(c, f.name) for f in fields(Clip)] for c in clips], np.float32),
                    mean_b.astype(np.float32), source_z.astype(np.float32), meta, **where)
 
     @classmethod
@@ -145,9 +146,7 @@ class CaptionLibrary:
         source_z = grounding.z[[grounding.segment[r[0]] for r in rows]]
         meta = {"windows": asdict(cfg), "grounding_sha256": grounding_sha256,
                 "source": "windows of the grounding rollouts, captioned from their joint positions"}
-        return cls._captioned(domain, "grounding", clips, [describe.captions(domain, c) for c in clips],
-                              [describe.labels(domain, c) for c in clips], encoder, mean_b, source_z, meta,
-                              clip_rows=rows)
+        return cls._captioned(domain, "grounding", clips, encoder, mean_b, source_z, meta, clip_rows=rows)
 
     @classmethod
     def from_behaviours(cls, domain: str, behaviours: Behaviours, model: FBModel, encoder: TextEncoder,
@@ -158,8 +157,7 @@ class CaptionLibrary:
         mean_b = model.backward(behaviours.states).mean(1)
         pick = np.linspace(0, behaviours.qpos.shape[1] - 1, SHOWN).round().astype(int)
         meta = {"behaviours": asdict(cfg), "source": "z rollouts from fresh resets, second halves captioned"}
-        return cls._captioned(domain, "behaviours", clips, [describe.captions(domain, c) for c in clips],
-                              [describe.labels(domain, c) for c in clips], encoder, mean_b, behaviours.z, meta,
+        return cls._captioned(domain, "behaviours", clips, encoder, mean_b, behaviours.z, meta,
                               shown=behaviours.qpos[:, pick], shown_states=behaviours.states[:, pick])
 
     def save(self, folder: str | Path) -> Path:
@@ -176,7 +174,7 @@ class CaptionLibrary:
             tensors["shown"] = self.shown.astype(np.float16)
             tensors["shown_states"] = self.shown_states.astype(np.float16)
         save_tensors(folder / TENSORS_FILE, tensors)
-        digest = hashlib.sha256((folder / TENSORS_FILE).read_bytes()).hexdigest()
+        digest = file_sha256(folder / TENSORS_FILE)
         meta = {**self.meta, "labels": list(LABELS), "feature_names": [f.name for f in fields(Clip)],
                 "clips": len(self.clip_captions), "sha256": {TENSORS_FILE: digest}}
         atomic_write_text(folder / META_FILE, json.dumps(meta, indent=1))
@@ -200,7 +198,7 @@ class CaptionLibrary:
             raise LanguageError(f"{meta_path}: not a caption library of format {FORMAT} v{VERSION}")
         if expected_domain is not None and meta.get("domain") != expected_domain:
             raise LanguageError(f"{meta_path}: captions of {meta.get('domain')!r}, not {expected_domain!r}")
-        if hashlib.sha256(path.read_bytes()).hexdigest() != (meta.get("sha256") or {}).get(TENSORS_FILE):
+        if file_sha256(path) != (meta.get("sha256") or {}).get(TENSORS_FILE):
             raise LanguageError(f"{path} does not match the checksum in {meta_path}: the file is damaged")
         if grounding_folder is not None and meta.get("kind") == "grounding":
             g_meta = json.loads((Path(grounding_folder) / GROUNDING_META).read_text())
@@ -242,5 +240,5 @@ class CaptionLibrary:
         data, as the paper's (a rollout's embedding and the z that imitates it)."""
         ids = np.concatenate(self.clip_captions)
         clip = np.repeat(np.arange(len(self.clip_captions)), [len(c) for c in self.clip_captions])
-        z = np.stack([self.closed_form(np.array([i])) for i in range(len(self.clip_captions))])
+        z = project_z(torch.from_numpy(self.mean_b)).numpy()  # each clip's own closed form
         return self.embeddings[ids], z[clip], clip

@@ -19,10 +19,9 @@ every ``stride``-th step in fp16 with the joint positions for rendering the pict
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import asdict, dataclass
-from functools import cached_property
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +33,7 @@ from ..bfm import FBModel
 from ..encoders.state_cnn import StateEncoder
 from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
 from ..envs import get_domain, make
-from ..files import atomic_write_text, save_tensors
+from ..files import atomic_write_text, file_sha256, save_tensors
 
 GROUNDING_FORMAT = "rlzero-grounding"
 GROUNDING_VERSION = 1
@@ -125,8 +124,18 @@ def qpos_dim(domain: str) -> int:
     return int(make(domain).physics.model.nq)
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+@lru_cache(maxsize=None)
+def physics_size(domain: str) -> int:
+    """Length of the domain's full physics state (built once: an environment costs ~80 ms)."""
+    return int(make(domain).physics_state().shape[0])
+
+
+def physics_from_qpos(domain: str, qpos: np.ndarray) -> np.ndarray:
+    """Physics states with these joint positions and zero velocities: enough to render the poses."""
+    qpos = np.asarray(qpos)
+    out = np.zeros((len(qpos), physics_size(domain)))
+    out[:, : qpos.shape[1]] = qpos
+    return out
 
 
 @dataclass
@@ -165,7 +174,7 @@ class GroundingSet:
                                             "segment": self.segment.astype(np.int32),
                                             "z": self.z.astype(np.float16)})
         meta = {"format": GROUNDING_FORMAT, "version": GROUNDING_VERSION, "domain": self.domain,
-                "rows": len(self), "sha256": {STATES_FILE: _sha256(folder / STATES_FILE)}, **self.meta}
+                "rows": len(self), "sha256": {STATES_FILE: file_sha256(folder / STATES_FILE)}, **self.meta}
         atomic_write_text(folder / META_FILE, json.dumps(meta, indent=2))
         return folder
 
@@ -186,7 +195,7 @@ class GroundingSet:
             raise GroundingError(f"{meta_path}: a {meta.get('domain')} set, not {expected_domain}")
         if not states_path.is_file():
             raise GroundingError(f"{states_path}: missing")
-        if _sha256(states_path) != meta["sha256"][STATES_FILE]:
+        if file_sha256(states_path) != meta["sha256"][STATES_FILE]:
             raise GroundingError(f"{states_path}: checksum differs from {meta_path}; the file is damaged")
         try:
             t = load_file(str(states_path))
@@ -204,17 +213,9 @@ class GroundingSet:
         top = segments[np.argsort(-counts, kind="stable")[:n]]
         return {f"retrieved z (stretch {int(s)})": self.z[s] for s in top}
 
-    @cached_property
-    def physics_size(self) -> int:
-        """Length of the domain's full physics state (built once: an environment costs ~80 ms)."""
-        return int(make(self.domain).physics_state().shape[0])
-
     def physics(self, rows: np.ndarray) -> np.ndarray:
         """Physics states of ``rows`` (velocities zero), for rendering the retrieved poses."""
-        qpos = self.qpos[np.asarray(rows)]
-        out = np.zeros((len(qpos), self.physics_size))
-        out[:, : qpos.shape[1]] = qpos
-        return out
+        return physics_from_qpos(self.domain, self.qpos[np.asarray(rows)])
 
 
 def _describe_model(model_dir: Path) -> str:
@@ -222,7 +223,7 @@ def _describe_model(model_dir: Path) -> str:
     the sha256 of its weights."""
     from ..artifacts import artifacts_root
 
-    weights = _sha256(model_dir / "model.safetensors")[:16]
+    weights = file_sha256(model_dir / "model.safetensors")[:16]
     where = model_dir.resolve()
     root = artifacts_root().resolve()
     return f"{where.relative_to(root) if where.is_relative_to(root) else where} (weights sha256 {weights}...)"
