@@ -337,20 +337,23 @@ def imitate(
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
     method: str = typer.Option(DEFAULT_METHOD, help="closed_form (the paper's; why it is the default: "
-                               "rlzero.imitate), discriminator (Theorem 1) or search (candidate z's tried in "
-                               "short simulated rollouts)"),
+                               "rlzero.imitate), discriminator (Theorem 1), search (candidate z's tried in "
+                               "short simulated rollouts) or tracking (a z per phase of the clip, in order)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
-    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set) "
-                                "or a frame encoder of the frame index: pixels, efficientnet-lite0, siglip, pose"),
+    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set), "
+                                "pose (a person's video -> the stickman, by MediaPipe keypoints) or a frame "
+                                "encoder of the frame index: pixels, efficientnet-lite0, siglip"),
+    mirror: bool = typer.Option(None, "--mirror/--no-mirror", help="pose: the person faces the image's left "
+                                "(mirror) or right; by default both are tried and the better match kept"),
     seed: int = typer.Option(0),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
     """Video -> project -> imitate -> rollout: a policy from a video, no training (skips imagine)."""
     _request(lambda rz: rz.from_video(video, method=method), f"projecting {video.name}", domain=domain, out=out,
-             task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
-             as_json=as_json)
+             task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, mirror=mirror,
+             seed=seed, as_json=as_json)
 
 
 @app.command()
@@ -361,12 +364,15 @@ def prompt(
     out: Path = typer.Option(Path("outputs/prompt"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
     method: str = typer.Option(IMAGINED_METHOD, help="closed_form (the paper's; why it is the default for "
-                               "imagined clips: rlzero.imitate), discriminator (Theorem 1) or search"),
+                               "imagined clips: rlzero.imitate), discriminator (Theorem 1), search or tracking"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
-    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set) "
-                                "or a frame encoder of the frame index: pixels, efficientnet-lite0, siglip, pose"),
+    encoder: str = typer.Option(None, help="state-cnn (default: the learned state encoder over the grounding set), "
+                                "pose (a person's video -> the stickman, by MediaPipe keypoints) or a frame "
+                                "encoder of the frame index: pixels, efficientnet-lite0, siglip"),
+    mirror: bool = typer.Option(None, "--mirror/--no-mirror", help="pose: the person faces the image's left "
+                                "(mirror) or right; by default both are tried and the better match kept"),
     route: str = typer.Option("behaviours", help="behaviours (default: the z whose own rollout is captioned "
                               "nearest the prompt), captions (the nearest captioned grounding clips, imitated), "
                               "mapper (prompt embedding -> z) or imagine (the paper's video model; needs a "
@@ -381,8 +387,10 @@ def prompt(
             fail("give either a text PROMPT or --video, not both")
         _request(lambda rz: rz.from_video_prompt(video, method=method), f"imagining from {video.name}",
                  domain=domain, out=out, task=task, method=method, model=model, index_dataset=index_dataset,
-                 encoder=encoder, seed=seed, as_json=as_json)
+                 encoder=encoder, mirror=mirror, seed=seed, as_json=as_json)
         return
+    if mirror is not None:
+        fail("--mirror applies to a video (--encoder pose), not to a text prompt")
     if not text or not text.strip():
         fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
     from .pipeline import ROUTES
@@ -408,7 +416,8 @@ def _check_output_folder(out: Path) -> None:
 
 
 def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str, model: Path | None,
-             index_dataset: Path | None, encoder: str | None, seed: int, as_json: bool) -> None:
+             index_dataset: Path | None, encoder: str | None, seed: int, as_json: bool,
+             mirror: bool | None = None) -> None:
     """What `imitate` and `prompt` share: checks, loading, ``make(rz) -> Result``, rollout and outputs,
     with a spinner on stderr (shown on a terminal only) through the long stages."""
     from rich.console import Console
@@ -427,10 +436,12 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
     if method not in METHODS:
         fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     _check_output_folder(out)
+    if mirror is not None and encoder != "pose":
+        fail("--mirror applies to --encoder pose only (a person's video)")
     console = Console(stderr=True)
     try:
         with console.status(f"loading the {domain} model and projection index"):
-            rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset, encoder=encoder)
+            rz = RLZero.load(domain, model_dir=model, index_dataset=index_dataset, encoder=encoder, mirror=mirror)
         with console.status(stage):
             result = make(rz)
     except (ArtefactError, EmbeddingError, EncoderError, VideoError, CheckpointError, ImagineError) as exc:

@@ -40,13 +40,14 @@ from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
-from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, infer_z
+from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, TrackingPolicy, infer_z, tracking_policy
 from .imitate.search import search_z
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
 from .project.grounding import GroundingError, physics_from_qpos
 from .project.projection import FrameIndexProjector
+from .project.pose_index import PoseIndex
 from .project.state_index import ENCODER_NAME, StateIndex
 
 #: The learned state encoder over the grounding set: on held-out clips of every domain it projects
@@ -54,7 +55,7 @@ from .project.state_index import ENCODER_NAME, StateIndex
 #: (benchmarks/results/grounding_quality.md). ``encoder="pixels"`` etc. select the paper's frame-stack
 #: retrieval, on the committed frame index or any rendered dataset (``index_dataset``).
 DEFAULT_ENCODER = ENCODER_NAME
-Projector = StateIndex | FrameIndexProjector
+Projector = StateIndex | PoseIndex | FrameIndexProjector
 GOAL_CANDIDATES = 2  # goal z's of the most often projected states, among the search's candidates
 #: How a text prompt becomes a z. ``behaviours``: the z whose own rollout from a fresh reset is captioned
 #: nearest the prompt, replayed; ``captions``: the grounding clips whose captions are nearest, imitated;
@@ -105,12 +106,14 @@ class RLZero:
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
-             encoder: str | None = None, k: int = 3, kind: str = "chunked", threads: int | None = 1) -> RLZero:
+             encoder: str | None = None, k: int = 3, kind: str = "chunked", threads: int | None = 1,
+             mirror: bool | None = None) -> RLZero:
         """The committed FB model and, by default, the grounding set searched with the state encoder.
 
-        ``encoder`` names a frame encoder (pixels, efficientnet-lite0, siglip, pose) to use the paper's
-        frame-stack retrieval instead, over the committed frame index or the rendered dataset
-        ``index_dataset`` (which implies ``pixels`` when no encoder is named).
+        ``encoder="pose"`` searches the stickman's grounding set by body pose instead (a person's video;
+        ``mirror`` None tries both facings, see :mod:`rlzero.project.pose_index`). Another frame encoder
+        (pixels, efficientnet-lite0, siglip) selects the paper's frame-stack retrieval over the committed
+        frame index or the rendered dataset ``index_dataset`` (which implies ``pixels`` when none is named).
 
         ``threads`` sets torch's thread count for the process (None leaves it): the request-time networks
         are small, and with two threads on cores other jobs keep busy one request's imitation took 48-186 s
@@ -126,6 +129,18 @@ class RLZero:
                                 else f"{model_dir} holds no FB model (config.json missing)")
         model = FBModel.load(model_dir, expected_domain=domain)
         inference = model_dir / INFERENCE_FILE
+        if mirror is not None and encoder != "pose":
+            raise ValueError("mirror applies to the pose encoder only (a person's video)")
+        if encoder == "pose" and index_dataset is None:
+            if domain != "stickman":
+                raise ArtefactError(f"the pose encoder matches a person's keypoints with the stickman's; {domain} "
+                                    "has no keypoints of a human body (use --domain stickman)")
+            try:
+                projector = PoseIndex.load(domain, mirror=mirror)
+            except GroundingError as exc:
+                raise ArtefactError(str(exc)) from exc
+            states = InferenceData.load(inference).states if inference.exists() else projector.grounding.states
+            return cls(model, projector, states)
         if encoder == ENCODER_NAME:
             if index_dataset is not None:
                 raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
@@ -169,26 +184,29 @@ class RLZero:
         projection = self.projector.project(frames, with_frames=False)
         timings["project_s"] = time.perf_counter() - start
         start = time.perf_counter()
-        z, chosen = self.imitate(projection, method)
+        policy, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start
         if with_frames:
             start = time.perf_counter()
             projection.retrieved_frames = self.projector.frames(projection.indices)
             timings["frames_s"] = time.perf_counter() - start
-        return Result(Policy(self.model, z), projection, timings, projected_onto=self.projector.describe(),
+        return Result(policy, projection, timings, projected_onto=self.projector.describe(),
                       imitation=chosen, low_similarity=self.projector.low_similarity)
 
-    def imitate(self, projection: Projection, method: str) -> tuple[np.ndarray, dict]:
-        """z for the projected states, and what chose it (for ``search``: every candidate's score)."""
+    def imitate(self, projection: Projection, method: str) -> tuple[Policy, dict]:
+        """A policy imitating the projected states, and what chose it (for ``search``: every candidate's score)."""
+        if method == "tracking":
+            return tracking_policy(self.model, projection.states, self.dataset_states), {"method": method}
         if method != "search":
-            return infer_z(self.model, projection.states, method, self.dataset_states), {"method": method}
+            return Policy(self.model, infer_z(self.model, projection.states, method, self.dataset_states)), \
+                {"method": method}
         candidates = {"closed form": infer_z(self.model, projection.states, "closed_form")}
         candidates.update(self.projector.candidates(projection))
         rows, first, counts = np.unique(projection.indices, return_index=True, return_counts=True)
         for j in np.argsort(-counts, kind="stable")[:GOAL_CANDIDATES]:
             candidates[f"goal z (state {int(rows[j])})"] = self.model.goal_inference(projection.states[first[j]])
         found = search_z(self.model, candidates, projection.states, self.projector.embed)
-        return found.z, {"method": method, "chosen": found.name,
+        return Policy(self.model, found.z), {"method": method, "chosen": found.name,
                          "scores": {k: round(v, 3) for k, v in found.scores.items()}}
 
     def imaginer(self) -> Imaginer:
@@ -291,14 +309,14 @@ class RLZero:
                                 np.zeros((0, 64, 64, 3), np.uint8), None)
         start = time.perf_counter()
         if route == "mapper":
-            z, chosen = self.mapper().infer(embedding), {"method": "mapper"}
+            policy, chosen = Policy(self.model, self.mapper().infer(embedding)), {"method": "mapper"}
         elif route == "behaviours":
-            z = library.source_z[found.clips[0]]
+            policy = Policy(self.model, library.source_z[found.clips[0]])
             chosen = {"method": "replay", "rollout": int(found.clips[0])}
         else:
-            z, chosen = self.imitate(projection, method)
+            policy, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start
-        result = Result(Policy(self.model, z), projection, timings, projected_onto=library.meta["source"],
+        result = Result(policy, projection, timings, projected_onto=library.meta["source"],
                         imitation=chosen)
         result.prompt = {"route": route, "text": prompt, "clips": int(len(found.clips)),
                          "best_cosine": round(found.best, 4),
@@ -328,15 +346,22 @@ def clip_motion(frames: np.ndarray) -> float:
 
 
 def projection_warnings(indices: np.ndarray, frames: np.ndarray | None = None,
-                        similarities: np.ndarray | None = None, low_similarity: float | None = None) -> list[str]:
+                        similarities: np.ndarray | None = None, low_similarity: float | None = None,
+                        info: dict | None = None) -> list[str]:
     """What a user should know about a projection before trusting its policy.
 
     A moving clip whose frames all retrieve one or two states (at most one per 16 frames) gives the z of a
     pose, not of a motion: the index holds nothing close to it and its nearest states are one and the same.
     A still clip (``frames`` barely change, see :func:`clip_motion`) rightly projects onto one pose and is
     not flagged. A mean similarity below the projector's ``low_similarity`` says the index holds nothing close.
+    A pose projection in which few frames had a confident detection (``info``) rests on filled-in keypoints.
     """
     warnings = []
+    rate = (info or {}).get("detection_rate")
+    if rate is not None and rate < PoseIndex.low_detection:
+        warnings.append(f"a body was detected with confidence in {rate:.0%} of the frames; the others' keypoints were "
+                        "filled in from their neighbours in time, so the projection may miss parts of the motion "
+                        "(a body seen small, cut off, lying or turned away is detected less often)")
     distinct = len(np.unique(indices))
     still = frames is not None and clip_motion(frames) < STILL_CLIP
     if len(indices) >= 16 and distinct <= len(indices) // 16 and not still:
@@ -381,7 +406,7 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     if result.projection.retrieved_frames is not None:
         write_video(out / "projected.mp4", result.projection.retrieved_frames, fps=10)
         written.append("projected.mp4")
-    _save_z(result.z, out / "z.safetensors")
+    _save_z(result.policy, out / "z.safetensors")
     written += ["z.safetensors", "summary.json"]
     sims = result.projection.similarities
     summary = {
@@ -393,8 +418,9 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
         "similarity": {"mean": float(sims.mean()), "min": float(sims.min()), "per_frame": sims.round(4).tolist()},
         "dataset_indices": result.projection.indices.tolist(),
         "distinct_states": int(len(np.unique(result.projection.indices))),
+        **({"projection": result.projection.info} if result.projection.info else {}),
         "warnings": (projection_warnings(result.projection.indices, result.projection.query_frames, sims,
-                                         result.low_similarity) if has_query else [])
+                                         result.low_similarity, result.projection.info) if has_query else [])
                     + ([result.prompt["warning"]] if result.prompt.get("warning") else []),
         "task": task,
         "return": float(episode.returns[0]) if task else None,
@@ -405,5 +431,10 @@ def write_outputs(result: Result, out: Path, *, task: str | None, seed: int) -> 
     return summary
 
 
-def _save_z(z: np.ndarray, path: Path) -> None:
-    save_tensors(path, {"z": z.astype("float32")})
+def _save_z(policy: Policy, path: Path) -> None:
+    """z, and for a tracking policy its schedule and the standardised clip states that pick a row of it."""
+    tensors = {"z": policy.z.astype("float32")}
+    if isinstance(policy, TrackingPolicy):
+        tensors.update(schedule=policy.schedule.astype("float32"), phase_keys=policy.phases.keys,
+                       phase_mean=policy.phases.mean, phase_scale=policy.phases.scale)
+    save_tensors(path, tensors)

@@ -32,6 +32,8 @@ _STICKMAN_BODY = (
 )
 _TOE_OFFSET = np.array([0.14, 0.0, -0.03])
 _MIN_SIDE = 256  # MediaPipe misses small bodies; 64x64 renders are upscaled to this side first
+CONFIDENT = 0.5  # mean keypoint visibility from which a frame's detection is used; others are filled in
+SMOOTHING = 3  # frames in the centred moving average over each keypoint's track
 
 
 def normalize_keypoints(points: np.ndarray) -> np.ndarray:
@@ -44,20 +46,64 @@ def normalize_keypoints(points: np.ndarray) -> np.ndarray:
 
 
 def stickman_keypoints(physics_states: np.ndarray) -> np.ndarray:
-    """(N, 15, 2) x-z keypoints of stickman physics states (forward kinematics only)."""
+    """(N, 15, 2) x-z keypoints of stickman physics states (forward kinematics of their joint positions)."""
+    import mujoco
+
     from ..envs import make
 
-    env = make("stickman")
-    physics = env.physics
+    physics = make("stickman").physics
+    model, data = physics.model.ptr, mujoco.MjData(physics.model.ptr)
     ids = np.array([physics.model.name2id(b, "body") for b in _STICKMAN_BODY])
-    out = np.empty((len(physics_states), len(KEYPOINTS), 2))
-    for i, state in enumerate(np.asarray(physics_states, dtype=np.float64)):
-        env.set_physics_state(state)
-        pos = physics.data.xpos[ids].copy()
-        rot = physics.data.xmat[ids[13:]].reshape(2, 3, 3)
-        pos[13:] += rot @ _TOE_OFFSET
-        out[i] = pos[:, [0, 2]]
+    qpos = np.asarray(physics_states, dtype=np.float64)[:, : model.nq]
+    out = np.empty((len(qpos), len(KEYPOINTS), 2))
+    for i, q in enumerate(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        pos = data.xpos[ids]
+        toes = pos[13:] + data.xmat[ids[13:]].reshape(2, 3, 3) @ _TOE_OFFSET
+        out[i, :13], out[i, 13:] = pos[:13, [0, 2]], toes[:, [0, 2]]
     return out
+
+
+def _landmarks(pose: Any, frame: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """(15, 2) keypoints in [0, 1] image coordinates (x right, y down) and their mean visibility."""
+    result = pose.process(np.ascontiguousarray(frame))
+    if result.pose_landmarks is None:
+        return None
+    lm = result.pose_landmarks.landmark
+    return (np.array([(lm[j].x, lm[j].y) for j in MEDIAPIPE_INDEX]),
+            float(np.mean([lm[j].visibility for j in MEDIAPIPE_INDEX])))
+
+
+def unrotate(unit: np.ndarray, turns: int, h: int, w: int) -> np.ndarray:
+    """Keypoints found in ``np.rot90(frame, turns)`` ([0, 1] coordinates, y down) -> pixels of the upright
+    (h, w) frame with y up."""
+    u, v = unit[:, 0], unit[:, 1]
+    if turns == 1:  # the turned frame is (w, h): its x is the frame's row, its y counts columns from the right
+        x, y = w * (1 - v), h * u
+    elif turns == 2:
+        x, y = w * (1 - u), h * (1 - v)
+    elif turns == 3:
+        x, y = w * v, h * (1 - u)
+    else:
+        raise ValueError(f"turns must be 1, 2 or 3, got {turns}")
+    return np.stack([x, -y], axis=1)
+
+
+def fill_and_smooth(points: np.ndarray, valid: np.ndarray, window: int = SMOOTHING) -> np.ndarray:
+    """Keypoint tracks with the frames not ``valid`` interpolated in time (held at the ends), then averaged
+    over a centred window: MediaPipe's per-frame jitter would otherwise pick a different state each frame."""
+    points = np.asarray(points, dtype=np.float64)
+    hits = np.flatnonzero(valid)
+    t = np.arange(len(points))
+    flat = points.reshape(len(points), -1)
+    filled = np.stack([np.interp(t, hits, flat[hits, c]) for c in range(flat.shape[1])], axis=1)
+    if window > 1 and len(points) > 1:
+        pad = window // 2
+        padded = np.pad(filled, ((pad, pad), (0, 0)), mode="edge")
+        kernel = np.ones(window) / window
+        filled = np.stack([np.convolve(padded[:, c], kernel, mode="valid") for c in range(flat.shape[1])], axis=1)
+    return filled.reshape(points.shape)
 
 
 class PoseEncoder(Encoder):
@@ -65,10 +111,12 @@ class PoseEncoder(Encoder):
     native_resolution = True
     uses_physics = True
 
-    def __init__(self, model_complexity: int = 1, min_detection_confidence: float = 0.5, mirror: bool = False) -> None:
+    def __init__(self, model_complexity: int = 1, min_detection_confidence: float = 0.5, mirror: bool = False,
+                 rotations: bool = True) -> None:
         self.model_complexity = model_complexity
         self.min_detection_confidence = min_detection_confidence
         self.mirror = mirror
+        self.rotations = rotations
 
     @property
     def dim(self) -> int:
@@ -80,7 +128,12 @@ class PoseEncoder(Encoder):
         return {}
 
     def detect(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """MediaPipe keypoints (N, 15, 2) in pixels with y up, and which frames had a body (as a video)."""
+        """MediaPipe keypoints (N, 15, 2) in pixels with y up, and each frame's confidence (0: no body).
+
+        Frames MediaPipe misses upright are tried again turned by a quarter, half and three-quarter turn
+        (its detector is trained on upright people and misses bodies lying or upside down), and the
+        keypoints turned back. Confidence is the mean visibility MediaPipe gives the 15 keypoints.
+        """
         try:
             import mediapipe as mp
         except ImportError as exc:
@@ -97,28 +150,32 @@ class PoseEncoder(Encoder):
             frames = x.round().clamp(0, 255).byte().permute(0, 2, 3, 1).numpy()
             h, w = frames.shape[1:3]
         points = np.zeros((len(frames), len(KEYPOINTS), 2))
-        found = np.zeros(len(frames), dtype=bool)
-        with mp.solutions.pose.Pose(static_image_mode=False, model_complexity=self.model_complexity,
-                                    min_detection_confidence=self.min_detection_confidence) as pose:
+        confidence = np.zeros(len(frames))
+        settings = {"model_complexity": self.model_complexity, "min_detection_confidence": self.min_detection_confidence}
+        with mp.solutions.pose.Pose(static_image_mode=False, **settings) as video:
             for i, frame in enumerate(frames):
-                result = pose.process(np.ascontiguousarray(frame))
-                if result.pose_landmarks is None:
-                    continue
-                lm = result.pose_landmarks.landmark
-                points[i] = [(lm[j].x * w, -lm[j].y * h) for j in MEDIAPIPE_INDEX]
-                found[i] = True
+                found = _landmarks(video, frame)
+                if found is not None:
+                    points[i], confidence[i] = found[0] * (w, -h), found[1]
+        if self.rotations and (confidence == 0).any():
+            with mp.solutions.pose.Pose(static_image_mode=True, **settings) as still:
+                for i in np.flatnonzero(confidence == 0):
+                    for turns in (1, 3, 2):
+                        found = _landmarks(still, np.rot90(frames[i], turns))
+                        if found is not None:
+                            points[i], confidence[i] = unrotate(found[0], turns, h, w), found[1]
+                            break
         if self.mirror:
             points[..., 0] *= -1
-        return points, found
+        return points, confidence
 
     def encode_query(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Frames without a detected body take the pose of the nearest frame with one (reported as invalid)."""
-        points, found = self.detect(frames)
-        if not found.any():
+        """Embeddings of the gap-filled, smoothed keypoints, and which frames had a confident detection."""
+        points, confidence = self.detect(frames)
+        valid = confidence >= CONFIDENT
+        if not valid.any():
             raise EncoderError(f"MediaPipe found no person in any of the {len(points)} frames")
-        hits = np.flatnonzero(found)
-        nearest = hits[np.abs(np.arange(len(points))[:, None] - hits[None]).argmin(axis=1)]
-        return l2_normalize(normalize_keypoints(points[nearest])), found
+        return l2_normalize(normalize_keypoints(fill_and_smooth(points, valid))), valid
 
     def encode_images(self, frames: np.ndarray) -> np.ndarray:
         return self.encode_query(frames)[0]

@@ -26,8 +26,9 @@ import numpy as np
 
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
+from .tracking import WINDOW, Phases, tracking_schedule
 
-METHODS = ("closed_form", "discriminator", "search")
+METHODS = ("closed_form", "discriminator", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 
@@ -43,6 +44,9 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
         from ..bfm.discriminator import discriminator_imitation_inference
 
         return discriminator_imitation_inference(model, states, dataset_states)
+    if method == "tracking":
+        raise ValueError("the tracking method gives a schedule of z's, not one z; use tracking_policy(model, "
+                         "states, dataset_states) or RLZero.from_video(..., method='tracking')")
     if method == "search":
         raise ValueError("the search method picks among candidates a projection suggests; use "
                          "rlzero.pipeline.RLZero.from_video(..., method='search') or rlzero.imitate.search.search_z")
@@ -69,3 +73,24 @@ class Policy:
         if episodes < 1:
             raise ValueError(f"episodes must be at least 1, got {episodes}")
         return rollout(self.domain, self.act, task=task, episodes=episodes, seed=seed, steps=steps)
+
+
+@dataclass
+class TrackingPolicy(Policy):
+    """pi_{z(s)}: the z of the clip phase nearest the body's state (:mod:`rlzero.imitate.tracking`).
+
+    ``z`` is the closed form of the whole clip, kept for what reports one z; acting uses ``schedule``.
+    """
+
+    schedule: np.ndarray | None = None  # (T, z_dim)
+    phases: Phases | None = None
+
+    def act(self, state: np.ndarray) -> np.ndarray:
+        return self.model.act(state, self.schedule[self.phases(state)])
+
+
+def tracking_policy(model: FBModel, states: np.ndarray, dataset_states: np.ndarray,
+                    window: int = WINDOW) -> TrackingPolicy:
+    """A policy that follows ``states`` (a projected clip, in order) phase by phase."""
+    return TrackingPolicy(model, model.imitation_inference(states), tracking_schedule(model, states, window),
+                          Phases.fit(states, dataset_states))

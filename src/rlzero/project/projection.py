@@ -8,7 +8,7 @@ frame (the paper's rule), so a single image projects too.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -38,6 +38,7 @@ class Projection:
     query_frames: np.ndarray
     retrieved_frames: np.ndarray | None
     neighbours: np.ndarray | None = None  # (T, K) rows of the K nearest states, where the index gives them
+    info: dict = field(default_factory=dict)  # what the projector decided or measured (pose: mirroring, detections)
 
 
 def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarray:
