@@ -45,7 +45,7 @@ FLOORS = {("walker", "stand"), ("walker", "walk"), ("quadruped", "stand"), ("qua
           ("stickman", "stand"), ("cheetah", "walk")}
 CONDITIONS = {"ours-64": (64, True), "default-64": (64, False), "default-128": (128, False),
               "default-256": (256, False)}
-METHODS = ("closed_form", "discriminator", "search")
+METHODS = ("closed_form", "discriminator", "search", "tracking")
 
 
 def evaluate(domain: str, args: argparse.Namespace) -> dict:
@@ -76,11 +76,17 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
                                     "request_s": request_s, "imitation": result.imitation}
             print(f"{domain} {task}: {name}: {ret.mean:.0f} of {reference.mean:.0f} "
                   f"({ret.mean / reference.mean:.2f})", flush=True)
+        if args.oracle:  # the clip's true states imitated: what a perfect projection would give
+            ret = Policy(rz.model, rz.model.imitation_inference(clip.states)).rollout(
+                task=task, episodes=args.episodes, seed=args.seed)
+            row["methods"]["true states, closed_form (oracle projection)"] = {
+                "return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
+                "distinct_states": int(len(clip.states)), "request_s": 0.0, "imitation": {"method": "closed_form"}}
         row["minutes"] = (time.perf_counter() - t0) / 60
         rows[task] = row
     return {"tasks": rows, "command": f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes "
             f"{args.episodes} --condition {args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
-            f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"}
+            f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}{' --oracle' if args.oracle else ''}"}
 
 
 def markdown(results: dict, condition: str) -> str:
@@ -111,6 +117,7 @@ def main() -> None:
     p.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--name", default="video_to_behaviour", help="result file stem (a held-out rerun: its own)")
+    p.add_argument("--oracle", action="store_true", help="add the clip's true states imitated in closed form")
     args = p.parse_args()
     torch.set_num_threads(1)
     fresh = {d: evaluate(d, args) for d in args.domains}

@@ -126,3 +126,26 @@ def test_pose_projection_is_for_the_stickman_only():
     rollouts = roll_out(model, GroundingConfig(episodes=1, z_every=100, batch=1, seed=3), goals)
     with pytest.raises(ValueError, match="stickman only"):
         PoseIndex(GroundingSet.from_rollouts(rollouts, 50, GroundingConfig(episodes=1), "tiny"))
+
+
+def test_the_judge_finds_a_clip_inside_a_rollout_and_ranks_it_first():
+    from rlzero.evaluate.pose_judge import aligned_distance, rank_clips, true_rank
+    from rlzero.encoders.pose import bone_directions
+
+    rng = np.random.default_rng(4)
+    rollout = rng.normal(size=(200, 15, 2))
+    rollout[:, 1:3] += (0, 3)  # shoulders above the hips: a torso to scale by
+    inside = rollout[50:90] * 2.0 + 5.0  # another size and place: the judge compares normalised poses
+    other = rng.normal(size=(40, 15, 2)) + (0, 3) * (np.arange(15)[:, None] < 3)
+    assert aligned_distance(rollout, inside, stride=5) == pytest.approx(0.0, abs=1e-5)
+    distances = rank_clips(rollout, [other, inside])
+    assert true_rank(distances, 1) == 1 and true_rank(distances, 0) == 2
+    assert true_rank(distances, 0, same=np.array([True, True])) == 1  # the same motion does not count against it
+    # segment directions do not change with the body's build: longer legs, same posture
+    longer = rollout[:5].copy()
+    for knee, ankle, toe in ((9, 11, 13), (10, 12, 14)):
+        shift = 0.5 * (longer[:, ankle] - longer[:, knee])
+        longer[:, ankle] += shift
+        longer[:, toe] += shift
+    np.testing.assert_allclose(bone_directions(longer), bone_directions(rollout[:5]), atol=1e-5)
+    np.testing.assert_allclose(np.linalg.norm(bone_directions(rollout[:5]), axis=1), 1.0, rtol=1e-5)

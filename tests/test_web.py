@@ -142,6 +142,8 @@ def test_upload_limits_and_bad_requests_over_http(server):
     assert status == 400 and "text/html, which is not a video type" in answer["error"]
     status, answer = _post(url, "/api/video?domain=humanoidx&filename=a.mp4", b"x", {"Content-Length": "1"})
     assert status == 400 and answer["error"].startswith("unknown domain 'humanoidx'")
+    status, answer = _post(url, "/api/video?domain=walker&encoder=pose&filename=a.mp4", b"x", {"Content-Length": "1"})
+    assert status == 400 and "encoder 'pose' is not served for walker" in answer["error"]
     body = json.dumps({"domain": "walker", "prompt": "  "})
     status, answer = _post(url, "/api/prompt", body, {"Content-Type": "application/json",
                                                       "Content-Length": str(len(body))})
@@ -215,3 +217,18 @@ def test_error_messages_do_not_show_the_servers_folders(tmp_path):
     message = f"no caption library for walker at {artifacts_root() / 'walker' / 'language'}; see {tmp_path / 'x'}"
     assert public_message(message, tmp_path) == (
         "no caption library for walker at artifacts/walker/language; see outputs/x")
+
+
+def test_service_loads_one_pipeline_per_domain_and_encoder(tmp_path):
+    from rlzero.web.service import Service
+    from rlzero.web.uploads import UploadError
+
+    calls = []
+    service = Service(("stickman",), tmp_path, loader=lambda d, encoder=None: calls.append((d, encoder)) or object())
+    default, _ = service.pipeline("stickman")
+    pose, _ = service.pipeline("stickman", "pose")
+    assert service.pipeline("stickman", "pose")[0] is pose and default is not pose
+    assert calls == [("stickman", None), ("stickman", "pose")]
+    assert service.describe()[0]["encoders"] == ["state-cnn", "pose"]
+    with pytest.raises(UploadError, match="encoder 'pixels' is not served for stickman"):
+        service.check("stickman", None, "pixels")

@@ -45,6 +45,34 @@ def normalize_keypoints(points: np.ndarray) -> np.ndarray:
     return ((points - hip) / np.maximum(torso, 1e-6)).reshape(len(points), -1).astype(np.float32)
 
 
+#: (from, to) keypoints of each body segment: torso (mid-hip to mid-shoulder, as -1 / -2), neck, arms, legs, feet
+BONES = ((-1, -2), (-2, 0), (1, 3), (3, 5), (2, 4), (4, 6), (7, 9), (9, 11), (11, 13), (8, 10), (10, 12), (12, 14))
+FEATURES = ("bones", "points")
+
+
+def bone_directions(points: np.ndarray) -> np.ndarray:
+    """(N, 15, 2) keypoints -> (N, 2 * 12) unit directions of the body's segments, scaled so a row has unit
+    norm: two bodies of different build in the same posture get the same row (the cosine of two rows is the
+    mean cosine of their segments' angles), where torso-scaled positions differ by their limbs' lengths."""
+    points = np.asarray(points, dtype=np.float64)
+    ends = np.concatenate([points, points[:, 7:9].mean(1, keepdims=True), points[:, 1:3].mean(1, keepdims=True)], 1)
+    index = {-1: 15, -2: 16}
+    a = ends[:, [index.get(i, i) for i, _ in BONES]]
+    b = ends[:, [index.get(j, j) for _, j in BONES]]
+    d = b - a
+    d /= np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-9)
+    return (d.reshape(len(points), -1) / np.sqrt(len(BONES))).astype(np.float32)
+
+
+def pose_features(points: np.ndarray, kind: str = "bones") -> np.ndarray:
+    """Unit rows to compare poses by cosine: segment directions (``bones``) or torso-scaled positions."""
+    if kind == "bones":
+        return bone_directions(points)
+    if kind == "points":
+        return l2_normalize(normalize_keypoints(points))
+    raise ValueError(f"unknown pose features {kind!r}; choose one of: {', '.join(FEATURES)}")
+
+
 def stickman_keypoints(physics_states: np.ndarray) -> np.ndarray:
     """(N, 15, 2) x-z keypoints of stickman physics states (forward kinematics of their joint positions)."""
     import mujoco

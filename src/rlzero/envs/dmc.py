@@ -6,6 +6,8 @@ are defined here as URLB defines them (same constants), on top of the suite's ow
 
 from __future__ import annotations
 
+import logging
+
 from dm_control.rl import control
 from dm_control.suite import cheetah, common, quadruped, walker
 from dm_control.utils import rewards
@@ -15,6 +17,16 @@ from .base import Domain, DomainSpec
 WALKER = DomainSpec("walker", 24, 6, ("stand", "walk", "run", "flip"))
 CHEETAH = DomainSpec("cheetah", 17, 6, ("run", "run_backward", "walk", "walk_backward"))
 QUADRUPED = DomainSpec("quadruped", 78, 12, ("stand", "walk", "run", "jump"), camera_id=2)
+
+
+
+def _not_settotalmass(record: logging.LogRecord) -> bool:
+    """MuJoCo 4 warns, every time cheetah.xml is compiled, that its ``settotalmass`` attribute is
+    deprecated: dm_control's file, not ours, and nothing a user can act on. Other warnings pass."""
+    return "settotalmass" not in record.getMessage()
+
+
+logging.getLogger("absl").addFilter(_not_settotalmass)
 
 _WALKER_SPIN_SPEED = 5.0
 _CHEETAH_WALK_SPEED = 2.0

@@ -5,13 +5,14 @@ The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and u
 
 The closed form is the default, as in the paper. On clips of the models' own reward-inference behaviour,
 projected onto the grounding set with the state encoder (benchmarks/results/video_to_behaviour.md, 9 tasks
-over the four domains, 5 episodes each), the mean fraction of reward inference's return was 0.561 for the
-closed form, 0.559 for the discriminator and 0.531 for ``search`` (:mod:`rlzero.imitate.search`): a tie
-between the first two, so the cheaper one (1 ms against ~0.7 s of classifier training) is the default; the
-rule was fixed before the numbers were seen. Per domain the picture differs, which is why all three stay
-one argument away: the discriminator on walker walk earned 0.93 (closed form 0.53), the closed form on
-quadruped stand 0.93 (discriminator 0.28), search on stickman stand 1.02 (closed form 0.55). The held-out
-rerun (other clip and episode seeds) is video_to_behaviour_heldout.md.
+over the four domains, 5 episodes each, MuJoCo 4.1.0), the mean fraction of reward inference's return was
+0.615 for the closed form, 0.562 for the discriminator, 0.543 for ``search`` (:mod:`rlzero.imitate.search`)
+and 0.542 for ``tracking`` (:mod:`rlzero.imitate.tracking`, a z per phase of the clip); on the held-out
+rerun 0.606, 0.635, 0.719 and 0.512 (video_to_behaviour_heldout.md). The rule, fixed before the numbers:
+the highest mean on the first run (the cheaper method on a tie), and tracking only with a lead of 0.05.
+Per task the picture differs, which is why all four stay one argument away: tracking follows a gait
+(walker walk 1.12, cheetah walk 0.40 against the closed form's 0.92 and 0.17), the discriminator settled
+quadruped stand (0.92 against 0.54), neither held on every held-out clip.
 
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip

@@ -20,12 +20,12 @@ import numpy as np
 
 from ..artifacts import grounding_dir
 from ..data.render import render_physics
-from ..encoders.base import l2_normalize
-from ..encoders.pose import CONFIDENT, PoseEncoder, fill_and_smooth, normalize_keypoints, stickman_keypoints
+from ..encoders.pose import CONFIDENT, PoseEncoder, fill_and_smooth, pose_features, stickman_keypoints
 from .grounding import GroundingSet
 from .projection import Projection
 from .video import resize_frames, same_size, to_rgb_frames
 
+FEATURES = "points"  # how poses are compared (rlzero.encoders.pose.pose_features)
 NEIGHBOURS = 8  # kept per frame, as the state index keeps them, for the behaviours they suggest
 
 
@@ -39,7 +39,8 @@ class PoseIndex:
     #: share of frames with a confident detection below which the clip is warned about
     low_detection = 0.7
 
-    def __init__(self, grounding: GroundingSet, encoder: PoseEncoder | None = None, mirror: bool | None = None) -> None:
+    def __init__(self, grounding: GroundingSet, encoder: PoseEncoder | None = None, mirror: bool | None = None,
+                 features: str = FEATURES) -> None:
         import faiss
 
         if grounding.domain != "stickman":
@@ -48,17 +49,20 @@ class PoseIndex:
         self.domain = grounding.domain
         self.encoder = encoder or PoseEncoder()
         self.mirror = mirror
-        keys = l2_normalize(normalize_keypoints(stickman_keypoints(grounding.physics(np.arange(len(grounding))))))
+        self.features = features
+        keys = pose_features(stickman_keypoints(grounding.physics(np.arange(len(grounding)))), features)
         self._faiss = faiss.IndexFlatIP(keys.shape[1])
         self._faiss.add(np.ascontiguousarray(keys, dtype=np.float32))
 
     @classmethod
-    def load(cls, domain: str, grounding: str | Path | None = None, mirror: bool | None = None) -> PoseIndex:
-        return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain), mirror=mirror)
+    def load(cls, domain: str, grounding: str | Path | None = None, mirror: bool | None = None,
+             features: str = FEATURES) -> PoseIndex:
+        return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain), mirror=mirror,
+                   features=features)
 
     @property
     def spec(self) -> dict:
-        return {"encoder": self.name, "rows": len(self.grounding), "mirror": self.mirror}
+        return {"encoder": self.name, "features": self.features, "rows": len(self.grounding), "mirror": self.mirror}
 
     def describe(self) -> str:
         return f"{len(self.grounding):,} states of stickman FB rollouts, by MediaPipe pose keypoints"
@@ -83,8 +87,7 @@ class PoseIndex:
         best = None
         for mirror in ((False, True) if self.mirror is None else (self.mirror,)):
             query = points * ((-1, 1) if mirror else (1, 1))
-            sims, neighbours = self._faiss.search(l2_normalize(normalize_keypoints(query)).astype(np.float32),
-                                                  NEIGHBOURS)
+            sims, neighbours = self._faiss.search(pose_features(query, self.features), NEIGHBOURS)
             if best is None or sims[:, 0].mean() > best[0][:, 0].mean():
                 best = (sims, neighbours, mirror)
         sims, neighbours, mirror = best

@@ -108,8 +108,8 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
     outputs = config.outputs or Path(tempfile.mkdtemp(prefix="rlzero-web-"))
     outputs.mkdir(parents=True, exist_ok=True)
     if service is None:
-        def load(domain: str) -> RLZero:
-            return RLZero.load(domain, index_dataset=config.index_dataset, kind=config.index_kind)
+        def load(domain: str, encoder: str | None = None) -> RLZero:
+            return RLZero.load(domain, index_dataset=config.index_dataset, kind=config.index_kind, encoder=encoder)
 
         service = Service(config.domains, outputs, seed=config.seed, loader=load, keep_outputs=config.keep_outputs)
     app = FastAPI(title="RLZero", docs_url=None, redoc_url=None)
@@ -143,15 +143,17 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
                 "max_frames": config.max_frames}
 
     @app.post("/api/video")
-    async def video(request: Request, domain: str, task: str | None = None, filename: str = "upload.mp4"):
+    async def video(request: Request, domain: str, task: str | None = None, filename: str = "upload.mp4",
+                    encoder: str | None = None):
         """The video as the raw body (``filename`` names it), or as the one file of a multipart form (what
-        ``curl -F video=@clip.mp4`` and browsers' forms send)."""
+        ``curl -F video=@clip.mp4`` and browsers' forms send). ``encoder=pose``: a person's video, matched
+        to the stickman by body pose."""
         name = Path(filename).name or "upload.mp4"
         declared = request.headers.get("content-length")
         size = int(declared) if declared and declared.isdigit() else None
         content_type = request.headers.get("content-type", "")
         try:
-            service.check(domain, task or None)
+            service.check(domain, task or None, encoder or None)
             if content_type.startswith("multipart/form-data"):
                 name, content_type, size, chunks = await _form_file(request, size, config.max_upload_bytes)
             else:
@@ -175,7 +177,9 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
             result.timings["load_video_s"] += decoded_s
             return result
 
-        return await in_worker(rid, folder, lambda: service.run(rid, folder, domain, task or None, "video", make))
+        return await in_worker(rid, folder, lambda: service.run(rid, folder, domain, task or None, "video", make,
+                                                                encoder=None if encoder in (None, "", "state-cnn")
+                                                                else encoder))
 
     @app.post("/api/prompt")
     async def prompt(body: PromptRequest):

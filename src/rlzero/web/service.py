@@ -17,7 +17,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..artifacts import bfm_dir, grounding_dir, missing_bfm_message, missing_grounding_message, state_encoder_dir
-from ..envs import get_domain
+from ..envs import DOMAINS, get_domain
 from ..pipeline import Result, RLZero, write_outputs
 from .uploads import UploadError
 
@@ -26,6 +26,9 @@ FILES = {"query": "query.mp4", "imagined": "imagined.mp4", "projected": "project
          "projection": "projection.png", "behaviour": "behaviour.mp4", "z": "z.safetensors",
          "summary": "summary.json"}
 MAX_PROMPT_CHARS = 500
+#: projections a video request may name besides the default: a person's video onto the stickman by pose
+ENCODERS: dict[str, tuple[str, ...]] = {d: ("state-cnn", "pose") if d == "stickman" else ("state-cnn",)
+                                        for d in DOMAINS}
 REQUEST_ID = re.compile(r"[0-9a-f]{12}")  # the names of the folders this service makes (and may delete)
 
 
@@ -49,29 +52,34 @@ class Service:
         self.seed = seed
         self.keep_outputs = keep_outputs
         self._loader = loader
-        self._loaded: dict[str, RLZero] = {}
+        self._loaded: dict[tuple[str, str | None], RLZero] = {}
         self._load_lock = threading.Lock()
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rlzero-pipeline")
 
     def describe(self) -> list[dict]:
-        return [{"name": d, "tasks": list(get_domain(d).spec.tasks), "loaded": d in self._loaded}
-                for d in self.domains]
+        return [{"name": d, "tasks": list(get_domain(d).spec.tasks), "loaded": (d, None) in self._loaded,
+                 "encoders": list(ENCODERS[d])} for d in self.domains]
 
-    def check(self, domain: str, task: str | None) -> None:
+    def check(self, domain: str, task: str | None, encoder: str | None = None) -> None:
         if domain not in self.domains:
             raise UploadError(400, f"unknown domain {domain!r}; this server serves: {', '.join(self.domains)}")
+        if encoder is not None and encoder not in ENCODERS[domain]:
+            raise UploadError(400, f"encoder {encoder!r} is not served for {domain}; choose one of: "
+                                   f"{', '.join(ENCODERS[domain])} (pose: a person's video, stickman only)")
         if task and task not in get_domain(domain).spec.tasks:
             raise UploadError(400, f"unknown task {task!r} for {domain}; known: "
                                    f"{', '.join(get_domain(domain).spec.tasks)}")
 
-    def pipeline(self, domain: str) -> tuple[RLZero, float]:
-        """The domain's pipeline and the seconds it took to load now (0 when it was loaded before)."""
+    def pipeline(self, domain: str, encoder: str | None = None) -> tuple[RLZero, float]:
+        """The domain's pipeline (with ``encoder``'s projection; None: the default) and the seconds it took
+        to load now (0 when it was loaded before)."""
+        key = (domain, encoder)
         with self._load_lock:
-            if domain in self._loaded:
-                return self._loaded[domain], 0.0
+            if key in self._loaded:
+                return self._loaded[key], 0.0
             start = time.perf_counter()
-            self._loaded[domain] = self._loader(domain)
-            return self._loaded[domain], time.perf_counter() - start
+            self._loaded[key] = self._loader(domain) if encoder is None else self._loader(domain, encoder=encoder)
+            return self._loaded[key], time.perf_counter() - start
 
     def new_folder(self) -> tuple[str, Path]:
         """A fresh request folder; beyond ``keep_outputs`` (0: keep all) the oldest request folders go."""
@@ -88,9 +96,10 @@ class Service:
         return rid, folder
 
     def run(self, rid: str, folder: Path, domain: str, task: str | None, kind: str,
-            make: Callable[[RLZero], Result], extra_timings: dict[str, float] | None = None) -> dict:
+            make: Callable[[RLZero], Result], extra_timings: dict[str, float] | None = None,
+            encoder: str | None = None) -> dict:
         """Load (once), ``make`` the policy, roll it out and write the outputs; the page's JSON answer."""
-        rz, load_s = self.pipeline(domain)
+        rz, load_s = self.pipeline(domain, encoder)
         result = make(rz)
         result.timings.update(extra_timings or {})
         summary = write_outputs(result, folder, task=task, seed=self.seed)
@@ -100,6 +109,7 @@ class Service:
             "id": rid, "kind": kind, "domain": domain, "task": task, "return": summary["return"],
             "frames": summary["frames"], "similarity": {k: summary["similarity"][k] for k in ("mean", "min")},
             "distinct_states": summary["distinct_states"], "warnings": summary["warnings"],
+            "projection": summary.get("projection"),
             "timings_s": timings, "load_artefacts_s": round(load_s, 4), "prompt": summary.get("prompt"),
             "policy_latency_s": round(sum(timings.get(s, 0.0) for s in policy_stages), 4),
             "files": {role: f"/outputs/{rid}/{name}" for role, name in FILES.items()

@@ -108,6 +108,7 @@ $("video-form").addEventListener("submit", (event) => {
   }
   const q = query();
   q.set("filename", file.name);
+  if ($("person").checked) q.set("encoder", "pose");
   send("projecting and imitating…", `/api/video?${q}`, {
     method: "POST",
     headers: { "Content-Type": file.type || "application/octet-stream" },
