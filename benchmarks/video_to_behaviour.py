@@ -37,6 +37,7 @@ from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.files import atomic_write_text
 from rlzero.imitate import Policy
 from rlzero.pipeline import RLZero
+from rlzero.project.video import resize_frames, to_rgb_frames
 
 RESULTS = Path(__file__).parent / "results"
 TASKS = {"walker": ["stand", "walk", "run"], "cheetah": ["run", "walk"], "quadruped": ["stand", "walk"],
@@ -76,6 +77,15 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
                                     "request_s": request_s, "imitation": result.imitation}
             print(f"{domain} {task}: {name}: {ret.mean:.0f} of {reference.mean:.0f} "
                   f"({ret.mean / reference.mean:.2f})", flush=True)
+        if args.predicted:  # the state encoder's predictions imitated as they are, not snapped to the grounding set
+            predicted = rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames)))
+            ret = Policy(rz.model, rz.model.imitation_inference(predicted)).rollout(
+                task=task, episodes=args.episodes, seed=args.seed)
+            row["methods"]["state-cnn predicted states (not snapped), closed_form"] = {
+                "return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
+                "distinct_states": int(len(predicted)), "request_s": 0.0, "imitation": {"method": "closed_form"}}
+            print(f"{domain} {task}: predicted states: {ret.mean:.0f} of {reference.mean:.0f} "
+                  f"({ret.mean / reference.mean:.2f})", flush=True)
         if args.oracle:  # the clip's true states imitated: what a perfect projection would give
             ret = Policy(rz.model, rz.model.imitation_inference(clip.states)).rollout(
                 task=task, episodes=args.episodes, seed=args.seed)
@@ -86,7 +96,7 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
         rows[task] = row
     return {"tasks": rows, "command": f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes "
             f"{args.episodes} --condition {args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
-            f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}{' --oracle' if args.oracle else ''}"}
+            f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}"}
 
 
 def markdown(results: dict, condition: str) -> str:
@@ -118,6 +128,7 @@ def main() -> None:
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--name", default="video_to_behaviour", help="result file stem (a held-out rerun: its own)")
     p.add_argument("--oracle", action="store_true", help="add the clip's true states imitated in closed form")
+    p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
     args = p.parse_args()
     torch.set_num_threads(1)
     fresh = {d: evaluate(d, args) for d in args.domains}

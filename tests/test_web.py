@@ -8,6 +8,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 
 import pytest
@@ -232,3 +233,41 @@ def test_service_loads_one_pipeline_per_domain_and_encoder(tmp_path):
     assert service.describe()[0]["encoders"] == ["state-cnn", "pose"]
     with pytest.raises(UploadError, match="encoder 'pixels' is not served for stickman"):
         service.check("stickman", None, "pixels")
+
+
+def test_requests_run_in_parallel_workers_and_report_progress(server):
+    from concurrent.futures import ThreadPoolExecutor
+
+    url, outputs = server
+    body = json.dumps({"domain": "walker", "prompt": "stand up"})
+    headers = {"Content-Type": "application/json", "Content-Length": str(len(body))}
+    ids = [f"{i:012x}" for i in range(0xABC000, 0xABC004)]
+    with ThreadPoolExecutor(4) as pool:
+        answers = list(pool.map(lambda rid: _post(url, f"/api/prompt?request_id={rid}", body, headers), ids))
+    assert all(status == 200 for status, _ in answers)
+    assert [a["id"] for _, a in answers] == ids
+    assert len({a["worker"] for _, a in answers}) == 2  # both worker processes served requests
+    with urllib.request.urlopen(f"{url}/api/progress/{ids[0]}") as response:
+        assert json.loads(response.read())["stage"] == "done"
+    with pytest.raises(urllib.error.HTTPError) as missing:
+        urllib.request.urlopen(f"{url}/api/progress/ffffffffffff")
+    assert missing.value.code == 404
+
+
+def test_a_request_past_the_time_limit_is_stopped(tmp_path):
+    from rlzero.web import workers
+
+    config = workers.WorkerConfig(("walker",), tmp_path, 0, 16, time_limit=0.05)
+    workers.start(config)
+    (tmp_path / "r").mkdir()
+    with pytest.raises(workers.RequestTimeout, match="longer than 0.05 s"):
+        workers.work(workers.Job("r", tmp_path / "r", "walker", None, "prompt", "stand up"))
+
+
+def test_upload_errors_cross_back_from_a_worker_whole():
+    import pickle
+
+    from rlzero.web.uploads import UploadError
+
+    again = pickle.loads(pickle.dumps(UploadError(413, "too big")))
+    assert again.status == 413 and str(again) == "too big"

@@ -107,13 +107,16 @@ class RLZero:
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
              encoder: str | None = None, k: int = 3, kind: str = "chunked", threads: int | None = 1,
-             mirror: bool | None = None) -> RLZero:
+             mirror: bool | None = None, snap: bool = False) -> RLZero:
         """The committed FB model and, by default, the grounding set searched with the state encoder.
 
         ``encoder="pose"`` searches the stickman's grounding set by body pose instead (a person's video;
         ``mirror`` None tries both facings, see :mod:`rlzero.project.pose_index`). Another frame encoder
         (pixels, efficientnet-lite0, siglip) selects the paper's frame-stack retrieval over the committed
         frame index or the rendered dataset ``index_dataset`` (which implies ``pixels`` when none is named).
+
+        ``snap`` imitates the grounding states nearest the state encoder's predictions instead of the
+        predictions themselves (:mod:`rlzero.project.state_index` says which earned more).
 
         ``threads`` sets torch's thread count for the process (None leaves it): the request-time networks
         are small, and with two threads on cores other jobs keep busy one request's imitation took 48-186 s
@@ -146,7 +149,7 @@ class RLZero:
                 raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
                                     f"dataset; name a frame encoder (pixels, efficientnet-lite0) for {index_dataset}")
             try:
-                projector = StateIndex.load(domain)
+                projector = StateIndex.load(domain, snap=snap)
             except (GroundingError, EncoderError) as exc:
                 if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
                     raise ArtefactError(missing_grounding_message(domain)) from exc

@@ -4,8 +4,9 @@ RLZero's closed form matches the state distribution of the projected states: z =
 The Theorem 1 variant learns nu = log(rho_E / rho) with a small classifier and uses z = E_rho[nu B].
 
 The closed form is the default, as in the paper. On clips of the models' own reward-inference behaviour,
-projected onto the grounding set with the state encoder (benchmarks/results/video_to_behaviour.md, 9 tasks
-over the four domains, 5 episodes each, MuJoCo 4.1.0), the mean fraction of reward inference's return was
+snapped to the grounding set's nearest states (benchmarks/results/video_to_behaviour.md, 9 tasks over the
+four domains, 5 episodes each, MuJoCo 4.1.0; measured before the state encoder's predictions themselves
+became what is imitated, see :mod:`rlzero.project.state_index`), the mean fraction of reward inference's return was
 0.615 for the closed form, 0.562 for the discriminator, 0.543 for ``search`` (:mod:`rlzero.imitate.search`)
 and 0.542 for ``tracking`` (:mod:`rlzero.imitate.tracking`, a z per phase of the clip); on the held-out
 rerun 0.606, 0.635, 0.719 and 0.512 (video_to_behaviour_heldout.md). The rule, fixed before the numbers:

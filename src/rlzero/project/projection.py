@@ -26,6 +26,9 @@ from .video import VideoError, resize_frames, same_size, to_rgb_frames
 class Projection:
     """Per query frame: the retrieved dataset step, its state and physics, and the cosine similarity.
 
+    ``states`` is what imitation reads: the retrieved steps' states, or, for the state index, the state
+    encoder's predictions (:mod:`rlzero.project.state_index`); ``physics`` always shows the retrieved steps.
+
     ``valid`` is False where the encoder could not read the frame (pose: no body found); such a frame
     borrowed the embedding of its nearest valid neighbour in time.
     """

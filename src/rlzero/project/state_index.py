@@ -5,6 +5,13 @@ stack of k frames shows; FAISS (exact L2, in the encoder's scaled space) returns
 FB model has reached (:mod:`rlzero.project.grounding`). No frame of the dataset is needed at request
 time; the retrieved poses are rendered from their stored joint positions when a picture is asked for.
 
+What is imitated is the predicted states themselves (``snap=False``, the default), not their nearest
+stored states: the grounding set covers fast motion thinly (a cheetah's walk is 7.4 scaled units from its
+nearest stored states, its prediction 6.4), and snapping threw the difference away. On the 9 tasks of
+benchmarks/results/video_to_behaviour_oracle.md the predictions earned 0.737 of reward inference against
+0.615 snapped (held out: 0.661 against 0.606), by a rule fixed before the run. The nearest stored states
+still give the picture, the similarity and the warnings, and the behaviours ``search`` tries.
+
 ``similarity`` is exp(-d²/2D) of the scaled squared distance d² over D dimensions: 1 when the
 prediction is a stored state, about 0.6 when it is one held-out residual away in every dimension.
 """
@@ -35,7 +42,7 @@ class StateIndex:
     #: (cheetah's fast runs lowest, benchmarks/results/grounding_quality.json)
     low_similarity = 0.2
 
-    def __init__(self, grounding: GroundingSet, encoder: StateEncoder) -> None:
+    def __init__(self, grounding: GroundingSet, encoder: StateEncoder, snap: bool = False) -> None:
         import faiss
 
         if grounding.domain != encoder.cfg.domain:
@@ -45,15 +52,17 @@ class StateIndex:
                              f"{encoder.cfg.state_dim}")
         self.grounding = grounding
         self.encoder = encoder
+        self.snap = snap
         self.domain = grounding.domain
         vectors = np.ascontiguousarray(encoder.encode_states(grounding.states))
         self._faiss = faiss.IndexFlatL2(vectors.shape[1])
         self._faiss.add(vectors)
 
     @classmethod
-    def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None) -> StateIndex:
+    def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None,
+             snap: bool = False) -> StateIndex:
         return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain),
-                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain))
+                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain), snap)
 
     @property
     def spec(self) -> dict:
@@ -64,7 +73,8 @@ class StateIndex:
         return self.encoder.cfg.k
 
     def describe(self) -> str:
-        return f"{len(self.grounding):,} states of {self.domain} FB rollouts, state-cnn encoder"
+        imitated = "the nearest of them imitated" if self.snap else "the encoder's predicted states imitated"
+        return f"{len(self.grounding):,} states of {self.domain} FB rollouts, state-cnn encoder ({imitated})"
 
     def search(self, queries: np.ndarray, topk: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """Scaled squared distances and grounding rows of the ``topk`` nearest states of each query."""
@@ -72,14 +82,17 @@ class StateIndex:
         return d2, rows
 
     def project(self, frames: Sequence[np.ndarray] | np.ndarray, with_frames: bool = True) -> Projection:
-        """Each frame of ``frames`` (any size, gray/RGB/RGBA) replaced by its nearest grounding state."""
+        """Each frame of ``frames`` (any size, gray/RGB/RGBA) -> its predicted state and nearest grounding state;
+        ``Projection.states`` holds the predictions (or, with ``snap``, the nearest states)."""
         small = resize_frames(to_rgb_frames(frames))
-        d2, neighbours = self.search(self.encoder.encode_clip(small), NEIGHBOURS)
+        predicted = self.encoder.predict(small)
+        d2, neighbours = self.search(self.encoder.encode_states(predicted), NEIGHBOURS)
         rows, d2 = neighbours[:, 0], d2[:, 0]
         sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
         physics = self.grounding.physics(rows)
-        projection = Projection(self.grounding.states[rows], physics, rows, sims, np.ones(len(rows), bool), small,
-                                None, neighbours)
+        states = self.grounding.states[rows] if self.snap else predicted.astype(np.float32)
+        projection = Projection(states, physics, rows, sims, np.ones(len(rows), bool), small, None, neighbours)
+        projection.info = {"imitated": "nearest grounding states" if self.snap else "predicted states"}
         if with_frames:
             projection.retrieved_frames = render_physics(self.domain, physics)
         return projection

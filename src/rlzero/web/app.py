@@ -2,9 +2,13 @@
 
     GET  /                      the page
     GET  /api/domains           served domains and their tasks, the upload limit
-    POST /api/video?domain=&task=&filename=   body: the raw video file (size-checked while streaming)
-    POST /api/prompt            {"domain", "prompt", "task"}
+    POST /api/video?domain=&task=&filename=&encoder=&request_id=   body: the video (raw, or a multipart form)
+    POST /api/prompt?request_id=   {"domain", "prompt", "task"}
+    GET  /api/progress/<id>     a request's stage while it runs (``request_id=`` names it beforehand)
     GET  /outputs/<id>/<file>   what a request wrote
+
+Requests run in ``workers`` processes (:mod:`rlzero.web.workers`) at once; up to ``max_queue`` more wait
+(503 beyond), and each is stopped after ``time_limit`` seconds (504).
 
 Why FastAPI and a hand-written page rather than Gradio: the page is three videos, a picture and a
 table; raw-body uploads let the server refuse an oversized file while it streams in (Gradio and
@@ -16,9 +20,13 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import multiprocessing
 import shutil
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,10 +38,11 @@ from pydantic import BaseModel
 
 from ..artifacts import artifacts_root
 from ..bfm import CheckpointError
-from ..pipeline import ArtefactError, RLZero
+from ..pipeline import ArtefactError
 from ..project import EmbeddingError, VideoError
-from .service import MAX_PROMPT_CHARS, Service
-from .uploads import UploadError, check_upload, decode_video, save_stream
+from .service import MAX_PROMPT_CHARS, REQUEST_ID, Service, read_progress, write_progress
+from .uploads import UploadError, check_upload, save_stream
+from .workers import Job, RequestTimeout, WorkerConfig, start, work
 
 STATIC = Path(__file__).parent / "static"
 log = logging.getLogger("rlzero.web")
@@ -53,6 +62,9 @@ class WebConfig:
     keep_outputs: int = 100
     index_dataset: Path | None = None
     index_kind: str = "chunked"
+    workers: int = 2
+    time_limit: float = 120.0
+    max_queue: int = 32
 
     @property
     def max_upload_bytes(self) -> int:
@@ -103,34 +115,87 @@ async def _form_file(request: Request, declared: int | None, limit: int):
     return Path(upload.filename or "upload.mp4").name, upload.content_type or "", upload.size, chunks()
 
 
+class Workers:
+    """The pool of worker processes, what is waiting for it, and a fresh pool when a worker dies."""
+
+    def __init__(self, config: WebConfig, outputs: Path) -> None:
+        self.config = config
+        self.worker_config = WorkerConfig(config.domains, outputs, config.seed, config.max_frames, config.time_limit,
+                                          config.index_dataset, config.index_kind)
+        self.pool = self._new_pool()
+        self.in_flight: list[str] = []  # request ids, in the order they were submitted
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        # spawned, not forked: a fork of a process running uvicorn's loop and torch's threads can deadlock
+        return ProcessPoolExecutor(self.config.workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=start, initargs=(self.worker_config,))
+
+    def full(self) -> bool:
+        return len(self.in_flight) >= self.config.workers + self.config.max_queue
+
+    def ahead(self, rid: str, outputs: Path) -> int:
+        """Requests submitted before ``rid`` that no worker has started yet."""
+        if rid not in self.in_flight:
+            return 0
+        earlier = self.in_flight[: self.in_flight.index(rid)]
+        return sum(1 for r in earlier if (read_progress(outputs / r) or {}).get("stage") == "queued")
+
+    async def run(self, job: Job) -> dict:
+        self.in_flight.append(job.rid)
+        try:
+            return await asyncio.get_running_loop().run_in_executor(self.pool, work, job)
+        except BrokenProcessPool:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = self._new_pool()
+            raise
+        finally:
+            self.in_flight.remove(job.rid)
+
+
 def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
-    """The app for ``config``; ``service`` defaults to one that loads the committed artefacts."""
+    """The app for ``config``; ``service`` defaults to one over the committed artefacts."""
     outputs = config.outputs or Path(tempfile.mkdtemp(prefix="rlzero-web-"))
     outputs.mkdir(parents=True, exist_ok=True)
     if service is None:
-        def load(domain: str, encoder: str | None = None) -> RLZero:
-            return RLZero.load(domain, index_dataset=config.index_dataset, kind=config.index_kind, encoder=encoder)
+        service = Service(config.domains, outputs, seed=config.seed, keep_outputs=config.keep_outputs)
+    workers = Workers(config, outputs)
 
-        service = Service(config.domains, outputs, seed=config.seed, loader=load, keep_outputs=config.keep_outputs)
-    app = FastAPI(title="RLZero", docs_url=None, redoc_url=None)
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        yield
+        workers.pool.shutdown(wait=False, cancel_futures=True)
+
+    app = FastAPI(title="RLZero", docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.service = service
+    app.state.workers = workers
 
     def _error(status: int, message: str) -> JSONResponse:
         return JSONResponse({"error": public_message(message, outputs)}, status_code=status)
 
-    async def in_worker(rid: str, folder: Path, fn) -> JSONResponse:
-        """Run the pipeline call ``fn`` on the service's worker; every failure becomes a clear JSON error."""
+    def busy() -> JSONResponse:
+        return _error(503, f"the server is busy: {len(workers.in_flight)} requests are running or waiting "
+                           f"({config.workers} workers, --max-queue {config.max_queue}); try again shortly")
+
+    async def in_worker(job: Job) -> JSONResponse:
+        """Run ``job`` in a worker process; every failure becomes a clear JSON error."""
+        write_progress(job.folder, "queued")
         try:
-            return JSONResponse(await asyncio.get_running_loop().run_in_executor(service.executor, fn))
+            return JSONResponse(await workers.run(job))
         except Exception as exc:
-            shutil.rmtree(folder, ignore_errors=True)
+            shutil.rmtree(job.folder, ignore_errors=True)
             if isinstance(exc, UploadError):
                 return _error(exc.status, str(exc))
             if isinstance(exc, VideoError):
                 return _error(400, f"the video cannot be used: {exc}")
             if isinstance(exc, (ArtefactError, EmbeddingError, CheckpointError)):
                 return _error(503, str(exc))
-            log.exception("request %s failed", rid)
+            if isinstance(exc, RequestTimeout):
+                return _error(504, str(exc))
+            if isinstance(exc, BrokenProcessPool):
+                log.error("request %s: a worker process died; the pool was restarted", job.rid)
+                return _error(500, "the worker running this request died (out of memory?); the workers were "
+                                   "restarted, try again")
+            log.exception("request %s failed", job.rid)
             return _error(500, f"internal error ({type(exc).__name__}: {exc}); see the server's log")
 
     @app.get("/", include_in_schema=False)
@@ -140,11 +205,19 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
     @app.get("/api/domains")
     async def domains() -> dict:
         return {"domains": service.describe(), "max_upload_mb": config.max_upload_mb,
-                "max_frames": config.max_frames}
+                "max_frames": config.max_frames, "workers": config.workers, "time_limit_s": config.time_limit}
+
+    @app.get("/api/progress/{rid}")
+    async def progress(rid: str):
+        progress = read_progress(outputs / rid) if REQUEST_ID.fullmatch(rid) else None
+        if progress is None:
+            return _error(404, f"no request {rid!r} is known (yet)")
+        return {"stage": progress["stage"], "seconds": round(time.time() - progress["since"], 1),
+                "ahead": workers.ahead(rid, outputs)}
 
     @app.post("/api/video")
     async def video(request: Request, domain: str, task: str | None = None, filename: str = "upload.mp4",
-                    encoder: str | None = None):
+                    encoder: str | None = None, request_id: str | None = None):
         """The video as the raw body (``filename`` names it), or as the one file of a multipart form (what
         ``curl -F video=@clip.mp4`` and browsers' forms send). ``encoder=pose``: a person's video, matched
         to the stickman by body pose."""
@@ -161,7 +234,9 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
             suffix = check_upload(name, content_type, size, config.max_upload_bytes)
         except UploadError as exc:
             return _error(exc.status, str(exc))
-        rid, folder = service.new_folder()
+        if workers.full():
+            return busy()
+        rid, folder = service.new_folder(request_id)
         path = folder / f"upload{suffix}"
         try:
             await save_stream(chunks, path, name, config.max_upload_bytes)
@@ -169,20 +244,11 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
             shutil.rmtree(folder, ignore_errors=True)
             return _error(exc.status, str(exc))
 
-        def make(rz):
-            start = time.perf_counter()
-            frames = decode_video(path, name, config.max_frames)
-            decoded_s = time.perf_counter() - start
-            result = rz.from_video(frames)
-            result.timings["load_video_s"] += decoded_s
-            return result
-
-        return await in_worker(rid, folder, lambda: service.run(rid, folder, domain, task or None, "video", make,
-                                                                encoder=None if encoder in (None, "", "state-cnn")
-                                                                else encoder))
+        return await in_worker(Job(rid, folder, domain, task or None, "video", str(path), name,
+                                   None if encoder in (None, "", "state-cnn") else encoder))
 
     @app.post("/api/prompt")
-    async def prompt(body: PromptRequest):
+    async def prompt(body: PromptRequest, request_id: str | None = None):
         text = body.prompt.strip()
         try:
             service.check(body.domain, body.task or None)
@@ -192,9 +258,10 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
                 raise UploadError(400, f"the prompt has {len(text)} characters; keep it under {MAX_PROMPT_CHARS}")
         except UploadError as exc:
             return _error(exc.status, str(exc))
-        rid, folder = service.new_folder()
-        return await in_worker(rid, folder, lambda: service.run(
-            rid, folder, body.domain, body.task or None, "prompt", lambda rz: rz.from_prompt(text)))
+        if workers.full():
+            return busy()
+        rid, folder = service.new_folder(request_id)
+        return await in_worker(Job(rid, folder, body.domain, body.task or None, "prompt", text))
 
     app.mount("/outputs", StaticFiles(directory=outputs), name="outputs")
     app.mount("/static", StaticFiles(directory=STATIC), name="static")

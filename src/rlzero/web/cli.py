@@ -23,6 +23,10 @@ def serve(
                                                   "default: artifacts/<domain>/index)"),
     index_kind: str = typer.Option("chunked", help="chunked (stacks only, exact), exact, ivf or hnsw "
                                    "(an index built by `rlzero index`)"),
+    workers: int = typer.Option(2, help="requests run at once, each in its own process with one torch thread "
+                                "(about one per core)"),
+    max_queue: int = typer.Option(32, help="requests that may wait for a worker; beyond that, 503"),
+    time_limit: float = typer.Option(120.0, help="seconds a request may run before it is stopped (504)"),
 ) -> None:
     """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
     behaviour videos side by side with the stage timings."""
@@ -43,6 +47,8 @@ def serve(
         fail("no domain has its artefacts yet; " + missing_artefacts("walker"))
     if max_upload_mb <= 0 or max_frames <= 0:
         fail("--max-upload-mb and --max-frames must be positive")
+    if workers < 1 or max_queue < 0 or time_limit <= 0:
+        fail("--workers must be at least 1, --max-queue at least 0 and --time-limit positive")
     if keep_outputs < 0:
         fail("--keep-outputs must be 0 (keep all) or positive")
     if index_kind not in INDEX_KINDS:
@@ -53,9 +59,10 @@ def serve(
         typer.secho(f"warning: --host {host} lets other machines use this page and upload to it",
                     fg=typer.colors.YELLOW, err=True)
     config = WebConfig(served, host, port, max_upload_mb, max_frames, outputs, seed, keep_outputs, index_dataset,
-                       index_kind)
+                       index_kind, workers, time_limit, max_queue)
     app = create_app(config)
-    typer.echo(f"serving {', '.join(served)} on http://{host}:{port}/ (outputs in {app.state.service.outputs})")
+    typer.echo(f"serving {', '.join(served)} on http://{host}:{port}/ with {workers} worker(s) "
+               f"(outputs in {app.state.service.outputs})")
     uvicorn.run(app, host=host, port=port, log_level="warning")
 
 

@@ -1,8 +1,8 @@
 """What the page asks for, independent of HTTP: which domains are served, each domain's artefacts
 loaded once (lazily) and reused, and one request turned into an output folder and a JSON answer.
 
-All pipeline work runs on one worker thread: requests queue instead of fighting over two cores, and
-MuJoCo's rendering contexts stay on the thread that made them.
+The HTTP layer runs :meth:`Service.run` in worker processes (:mod:`rlzero.web.workers`), each with its own
+Service; a request's stage is written to its folder's ``progress.json`` as it goes, for the page to poll.
 """
 
 from __future__ import annotations
@@ -12,12 +12,14 @@ import shutil
 import threading
 import time
 import uuid
+import json
+import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..artifacts import bfm_dir, grounding_dir, missing_bfm_message, missing_grounding_message, state_encoder_dir
 from ..envs import DOMAINS, get_domain
+from ..files import atomic_write_text
 from ..pipeline import Result, RLZero, write_outputs
 from .uploads import UploadError
 
@@ -30,6 +32,21 @@ MAX_PROMPT_CHARS = 500
 ENCODERS: dict[str, tuple[str, ...]] = {d: ("state-cnn", "pose") if d == "stickman" else ("state-cnn",)
                                         for d in DOMAINS}
 REQUEST_ID = re.compile(r"[0-9a-f]{12}")  # the names of the folders this service makes (and may delete)
+
+
+PROGRESS_FILE = "progress.json"
+
+
+def write_progress(folder: Path, stage: str) -> None:
+    """Record a request's current stage (queued, loading, projecting, rolling out, done) for the page."""
+    atomic_write_text(folder / PROGRESS_FILE, json.dumps({"stage": stage, "since": time.time()}))
+
+
+def read_progress(folder: Path) -> dict | None:
+    try:
+        return json.loads((folder / PROGRESS_FILE).read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
 
 
 def missing_artefacts(domain: str) -> str | None:
@@ -54,7 +71,6 @@ class Service:
         self._loader = loader
         self._loaded: dict[tuple[str, str | None], RLZero] = {}
         self._load_lock = threading.Lock()
-        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rlzero-pipeline")
 
     def describe(self) -> list[dict]:
         return [{"name": d, "tasks": list(get_domain(d).spec.tasks), "loaded": (d, None) in self._loaded,
@@ -81,9 +97,11 @@ class Service:
             self._loaded[key] = self._loader(domain) if encoder is None else self._loader(domain, encoder=encoder)
             return self._loaded[key], time.perf_counter() - start
 
-    def new_folder(self) -> tuple[str, Path]:
-        """A fresh request folder; beyond ``keep_outputs`` (0: keep all) the oldest request folders go."""
-        rid = uuid.uuid4().hex[:12]
+    def new_folder(self, rid: str | None = None) -> tuple[str, Path]:
+        """A fresh request folder, named ``rid`` when the client chose a free, well-formed one (to poll its
+        progress while it waits); beyond ``keep_outputs`` (0: keep all) the oldest request folders go."""
+        if rid is None or not REQUEST_ID.fullmatch(rid) or (self.outputs / rid).exists():
+            rid = uuid.uuid4().hex[:12]
         folder = self.outputs / rid
         folder.mkdir(parents=True)
         if self.keep_outputs:
@@ -99,14 +117,18 @@ class Service:
             make: Callable[[RLZero], Result], extra_timings: dict[str, float] | None = None,
             encoder: str | None = None) -> dict:
         """Load (once), ``make`` the policy, roll it out and write the outputs; the page's JSON answer."""
+        write_progress(folder, f"loading {domain}")
         rz, load_s = self.pipeline(domain, encoder)
         result = make(rz)
         result.timings.update(extra_timings or {})
+        write_progress(folder, "rolling out and rendering")
         summary = write_outputs(result, folder, task=task, seed=self.seed)
+        write_progress(folder, "done")
         timings = summary["timings_s"]
         policy_stages = ("imagine", "load_video", "project", "match", "imitate")
         return {
             "id": rid, "kind": kind, "domain": domain, "task": task, "return": summary["return"],
+            "worker": os.getpid(),
             "frames": summary["frames"], "similarity": {k: summary["similarity"][k] for k in ("mean", "min")},
             "distinct_states": summary["distinct_states"], "warnings": summary["warnings"],
             "projection": summary.get("projection"),

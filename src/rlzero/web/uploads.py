@@ -26,6 +26,9 @@ class UploadError(ValueError):
         super().__init__(message)
         self.status = status
 
+    def __reduce__(self):  # raised in a worker process, it must cross back whole (status included)
+        return type(self), (self.status, str(self))
+
 
 def _mb(n: float) -> str:
     return f"{n / 1e6:.1f} MB"

@@ -60,16 +60,26 @@ function showResult(r) {
   $("results").hidden = false;
 }
 
+function requestId() {  // named here so the page can ask for the request's progress while it waits
+  const bytes = crypto.getRandomValues(new Uint8Array(6));
+  return Array.from(bytes, (b) => b.toString(16).padStart(2, "0")).join("");
+}
+
 async function send(busyText, url, init) {
   $("error").hidden = true;
   $("results").hidden = true;  // never leave an earlier answer beside a new request's error
   setBusy(busyText);
   const start = performance.now();
-  const tick = setInterval(() => {
-    $("status").textContent = `${busyText} ${((performance.now() - start) / 1000).toFixed(0)} s`;
+  const id = requestId();
+  let stage = "";
+  const tick = setInterval(async () => {
+    $("status").textContent = `${busyText} ${((performance.now() - start) / 1000).toFixed(0)} s` +
+      (stage ? ` (${stage})` : "");
+    const progress = await fetch(`/api/progress/${id}`).then((r) => (r.ok ? r.json() : null)).catch(() => null);
+    if (progress) stage = progress.stage + (progress.ahead ? `, ${progress.ahead} ahead` : "");
   }, 500);
   try {
-    const response = await fetch(url, init);
+    const response = await fetch(url + (url.includes("?") ? "&" : "?") + `request_id=${id}`, init);
     const answer = await response.json().catch(() => ({ error: `the server answered ${response.status}` }));
     if (!response.ok) showError(answer.error || `the server answered ${response.status}`);
     else showResult(answer);
