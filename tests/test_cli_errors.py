@@ -142,3 +142,13 @@ def test_a_method_on_a_route_that_imitates_nothing_is_refused():
     err = _run("prompt", "stand up", "--domain", "walker", "--method", "search")
     assert err == ("error: --method search imitates states; the behaviours route gives a z without them "
                    "(use --route captions or --route imagine)\n")
+
+
+def test_ray_without_ray_installed_says_what_to_install(monkeypatch):
+    import sys
+
+    from rlzero.data.ray_jobs import init_ray
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    with pytest.raises(RuntimeError, match=r"pip install 'rlzero\[ray\]'"):
+        init_ray(None, 2)

@@ -33,7 +33,8 @@ def artefacts(tmp_path_factory):
              "--steps", "30", "--eval-every", "0", "--quiet", *TINY)
     assert r.returncode == 0, r.stderr
     os.replace(root / "run" / "model", root / "walker" / "bfm")
-    os.replace(root / "run" / "inference.safetensors", root / "walker" / "bfm" / "inference.safetensors")
+    for name in ("inference.safetensors", "inference.sha256"):
+        os.replace(root / "run" / name, root / "walker" / "bfm" / name)
     from rlzero.data import Dataset
 
     frames = Dataset.open(root / "data").frames(1200, 1232)

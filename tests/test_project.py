@@ -8,6 +8,7 @@ from typer.testing import CliRunner
 
 from _tiny import tiny_dataset
 from rlzero.cli import app
+from rlzero.data import Dataset
 from rlzero.encoders import make_encoder
 from rlzero.encoders.pixels import PixelEncoder
 from rlzero.project import (EmbeddingError, IndexMismatchError, ProjectionIndex, VideoError, build_index,
@@ -204,3 +205,23 @@ def test_coverage_selection_prefers_new_regions_over_repeats():
     assert len(set(chosen)) == 3 and {5, 6} <= set(chosen)
     with pytest.raises(ValueError, match="cannot choose 8 of 7"):
         select_covering(episodes, 8)
+
+
+def test_a_damaged_state_chunk_a_projection_reads_is_refused(tmp_path):
+    import shutil
+
+    from rlzero.data.store import DatasetError
+
+    root = tmp_path / "copy"
+    shutil.copytree(tiny_dataset(tmp_path / "walker", "walker", episodes=2, length=L).root, root)
+    ds = Dataset.open(root)
+    build_index(ds, PixelEncoder(), k=1, kind="exact")
+    index = ProjectionIndex.load(ds, PixelEncoder(), k=1, kind="exact")
+    clip = ds.frames(L, L + 4)  # episode 1
+    project_video(clip, index)
+    chunk = ds.chunk_path("state", 1)
+    data = bytearray(chunk.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    chunk.write_bytes(bytes(data))
+    with pytest.raises(DatasetError, match="episode 1 .* corrupted|unreadable"):
+        project_video(clip, index)

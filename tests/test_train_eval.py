@@ -165,3 +165,24 @@ def test_publish_model_keeps_only_the_log_rows_its_checkpoint_holds(run_dir, tmp
     published = tmp_path / "art" / "walker" / "bfm"
     assert (published / "train_log.csv").read_text().splitlines() == [header, *rows]
     assert json.loads((published / "config.json").read_text())["training"]["steps"] == 40
+
+
+def test_the_reward_inference_sample_is_checked_against_its_domain_and_checksum(run_dir, tmp_path):
+    import shutil
+
+    from rlzero.bfm import CheckpointError
+
+    shutil.copy(run_dir / "run" / INFERENCE_FILE, tmp_path / INFERENCE_FILE)
+    shutil.copy(run_dir / "run" / "inference.json", tmp_path / "inference.json")
+    sample = InferenceData.load(tmp_path / INFERENCE_FILE, "walker")
+    assert sample.domain == "walker"
+    with pytest.raises(CheckpointError, match="a walker sample, not cheetah"):
+        InferenceData.load(tmp_path / INFERENCE_FILE, "cheetah")
+    data = bytearray((tmp_path / INFERENCE_FILE).read_bytes())
+    data[-10] ^= 0xFF  # inside a tensor: the file still reads
+    (tmp_path / INFERENCE_FILE).write_bytes(bytes(data))
+    with pytest.raises(CheckpointError, match="damaged or was replaced"):
+        InferenceData.load(tmp_path / INFERENCE_FILE)
+    (tmp_path / "inference.json").unlink()
+    with pytest.raises(CheckpointError, match="no inference.json beside it"):
+        InferenceData.load(tmp_path / INFERENCE_FILE)

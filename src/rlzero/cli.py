@@ -41,6 +41,11 @@ def collect(
         [], "--set", help="override an rnd or task:<task> explorer setting, e.g. --set update_every=4"
     ),
     quiet: bool = typer.Option(False, help="no progress bar"),
+    ray: bool = typer.Option(False, "--ray", help="run on Ray workers (pip install 'rlzero[ray]'): a local Ray, "
+                             "or the cluster at --ray-address"),
+    ray_address: str = typer.Option(None, envvar="RLZERO_RAY_ADDRESS", help="a running Ray cluster (ray://host:10001 "
+                                    "or host:6379); implies --ray"),
+    workers: int = typer.Option(2, help="with --ray: workers (a learning explorer's run resumes on as many)"),
 ) -> None:
     """Collect transitions with an explorer (reward-free, or a task agent's replay); resumes after an
     interruption."""
@@ -63,8 +68,14 @@ def collect(
     config = settings(**_parse_overrides(overrides, settings)) if settings else None
     torch.set_num_threads(1)  # small nets: one thread each, so two collections can share two cores
     try:
-        ds = run(domain, explorer, steps, out, seed=seed, config=config, progress=not quiet)
-    except (DatasetError, ValueError) as exc:
+        if ray or ray_address:
+            from .data.ray_jobs import collect_ray
+
+            ds = collect_ray(domain, explorer, steps, out, seed=seed, config=config, workers=workers,
+                             address=ray_address, progress=not quiet).dataset
+        else:
+            ds = run(domain, explorer, steps, out, seed=seed, config=config, progress=not quiet)
+    except (DatasetError, ValueError, RuntimeError) as exc:
         fail(str(exc))
     typer.echo(f"{out}: {ds.num_steps} {domain} transitions in {ds.num_episodes} episodes")
 
@@ -75,14 +86,23 @@ def render(
     workers: int = typer.Option(2, help="parallel rendering processes"),
     max_steps: int = typer.Option(None, help="render only the episodes covering the first N steps"),
     quiet: bool = typer.Option(False),
+    ray: bool = typer.Option(False, "--ray", help="run on Ray workers (pip install 'rlzero[ray]'): a local Ray, "
+                             "or the cluster at --ray-address"),
+    ray_address: str = typer.Option(None, envvar="RLZERO_RAY_ADDRESS", help="a running Ray cluster (ray://host:10001 "
+                                    "or host:6379); implies --ray"),
 ) -> None:
     """Render 64x64 frames from the stored physics states (resumable)."""
     from .data.render import render_dataset
     from .data.store import DatasetError
 
     try:
-        ds = render_dataset(dataset, workers=workers, max_steps=max_steps, progress=not quiet)
-    except (DatasetError, ValueError) as exc:
+        if ray or ray_address:
+            from .data.ray_jobs import render_ray
+
+            ds = render_ray(dataset, workers=workers, address=ray_address, max_steps=max_steps, progress=not quiet)
+        else:
+            ds = render_dataset(dataset, workers=workers, max_steps=max_steps, progress=not quiet)
+    except (DatasetError, ValueError, RuntimeError) as exc:
         fail(str(exc))
     typer.echo(f"{dataset}: frames for {len(ds.rendered_episodes)} of {ds.num_episodes} episodes")
 
@@ -188,7 +208,7 @@ def train(
     from .bfm.trainer import CHECKPOINT_FILE, Transitions, check_warm_start
     from .bfm.trainer import train as run
     from .data.store import Dataset, DatasetError
-    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
+    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, checksum_path, zero_shot
 
     _check_domain(domain)
     torch.set_num_threads(threads)
@@ -227,9 +247,9 @@ def train(
             if (init / f"train_{name}").exists() and not (out / name).exists():
                 shutil.copy(init / f"train_{name}", out / name)
     inference_path = out / INFERENCE_FILE
-    if not inference_path.exists():
+    if not inference_path.exists() or not checksum_path(inference_path).exists():
         InferenceData.from_dataset(datasets).save(inference_path)
-    inference = InferenceData.load(inference_path)
+    inference = InferenceData.load(inference_path, domain)
 
     def evaluate(model, step: int) -> dict[str, float]:
         return {t: zero_shot(model, inference, t, episodes=eval_episodes, seed=10_000).mean
@@ -260,13 +280,14 @@ def _publish_run(run: Path, domain: str) -> None:
 
     from .artifacts import bfm_dir
     from .bfm.trainer import export_checkpoint, truncate_csv
-    from .evaluate.zero_shot import INFERENCE_FILE
+    from .evaluate.zero_shot import INFERENCE_FILE, checksum_path
 
     target = bfm_dir(domain)
     model, step = export_checkpoint(run, target)
     if model.domain != domain:
         fail(f"{run} trained a {model.domain} model, not {domain}")
     shutil.copy(run / INFERENCE_FILE, target / INFERENCE_FILE)
+    shutil.copy(checksum_path(run / INFERENCE_FILE), checksum_path(target / INFERENCE_FILE))
     for name in ("log.csv", "eval.csv"):  # rows past the checkpoint describe steps the model does not hold
         if (run / name).exists():
             shutil.copy(run / name, target / f"train_{name}")
@@ -316,7 +337,7 @@ def evaluate(
         fail(missing_bfm_message(domain))
     try:
         fb = FBModel.load(folder, expected_domain=domain)
-        inference = InferenceData.load(folder / INFERENCE_FILE if model is None else _inference_beside(folder))
+        inference = InferenceData.load(folder / INFERENCE_FILE if model is None else _inference_beside(folder), domain)
     except CheckpointError as exc:
         fail(str(exc))
     start = time.perf_counter()

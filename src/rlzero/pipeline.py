@@ -142,7 +142,7 @@ class RLZero:
                 projector = PoseIndex.load(domain, mirror=mirror)
             except GroundingError as exc:
                 raise ArtefactError(str(exc)) from exc
-            states = InferenceData.load(inference).states if inference.exists() else projector.grounding.states
+            states = InferenceData.load(inference, domain).states if inference.exists() else projector.grounding.states
             return cls(model, projector, states)
         if encoder == ENCODER_NAME:
             if index_dataset is not None:
@@ -154,7 +154,7 @@ class RLZero:
                 if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
                     raise ArtefactError(missing_grounding_message(domain)) from exc
                 raise ArtefactError(str(exc)) from exc
-            states = InferenceData.load(inference).states if inference.exists() else projector.grounding.states
+            states = InferenceData.load(inference, domain).states if inference.exists() else projector.grounding.states
             return cls(model, projector, states)
         root = Path(index_dataset) if index_dataset else index_dir(domain)
         if not (root / "manifest.json").exists():
@@ -165,7 +165,7 @@ class RLZero:
         if ds.domain != domain:
             raise ArtefactError(f"{root} holds {ds.domain} data, not {domain}")
         index = ProjectionIndex.load(ds, encoder, k=k, kind=kind)
-        states = InferenceData.load(inference).states if inference.exists() else ds.load(keys=("state",))["state"]
+        states = InferenceData.load(inference, domain).states if inference.exists() else ds.load(keys=("state",))["state"]
         return cls(model, FrameIndexProjector(index), states)
 
     def from_video(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD,

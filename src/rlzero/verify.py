@@ -32,7 +32,17 @@ def _model_folder(folder: Path) -> str:
         tensors = load_file(str(folder / WEIGHTS_FILE))
     except (SafetensorError, OSError) as exc:
         raise VerifyError(f"{folder / WEIGHTS_FILE}: unreadable: {exc}") from exc
-    return f"{meta.get('format', 'model')} of {meta.get('domain', '?')}, {len(tensors)} tensors"
+    described = f"{meta.get('format', 'model')} of {meta.get('domain', '?')}, {len(tensors)} tensors"
+    from .bfm import CheckpointError
+    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData
+
+    if (folder / INFERENCE_FILE).exists():
+        try:
+            sample = InferenceData.load(folder / INFERENCE_FILE)
+        except CheckpointError as exc:
+            raise VerifyError(str(exc)) from exc
+        described += f", with a reward-inference sample of {len(sample.states):,} states"
+    return described
 
 
 def _grounding(folder: Path) -> str:

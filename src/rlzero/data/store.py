@@ -52,6 +52,8 @@ class Manifest:
     # False: the frames of the rendered episodes are not kept on disk but rendered again from the stored
     # physics when read (a committed index ships its embeddings and states, not its 64x64 frames)
     frames_stored: bool = True
+    # workers of a Ray collection (rlzero.data.ray_jobs): a learning explorer's run resumes on as many
+    workers: int = 1
 
     @property
     def num_steps(self) -> int:

@@ -246,7 +246,7 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
         rollouts, cfg = load_rollouts(path)
     else:
         model = FBModel.load(model_dir, expected_domain=domain)
-        goals = InferenceData.load(model_dir / INFERENCE_FILE).states
+        goals = InferenceData.load(model_dir / INFERENCE_FILE, domain).states
         rollouts = roll_out(model, cfg, goals, progress=progress)
         save_rollouts(rollouts, path, cfg)
     encoder_path = run / "encoder"

@@ -46,18 +46,24 @@ class Projection:
 
 def _read_rows(index: ProjectionIndex, key: str, steps: np.ndarray) -> np.ndarray:
     """Rows of ``key`` at dataset ``steps``, one read per episode: a read decodes the episode's whole
-    chunk (12 MB of frames), so reading step by step cost ~20 ms a frame."""
+    chunk (12 MB of frames), so reading step by step cost ~20 ms a frame. States and physics come from
+    whole episodes checked against the manifest's checksums, so a damaged chunk a request reads is refused
+    (a flipped byte in a state chunk otherwise changed the return unseen)."""
     ds = index.dataset
+    length = ds.manifest.episode_length
     steps = np.asarray(steps, dtype=np.int64)
-    episodes = steps // ds.manifest.episode_length
+    episodes = steps // length
     out: np.ndarray | None = None
     for episode in np.unique(episodes):
         mine = episodes == episode
-        lo, hi = int(steps[mine].min()), int(steps[mine].max()) + 1
-        rows = ds.read(key, lo, hi)
+        if key == "frame":
+            lo, hi = int(steps[mine].min()), int(steps[mine].max()) + 1
+            rows, offset = ds.read(key, lo, hi), lo
+        else:
+            rows, offset = ds.episode(int(episode))[key], int(episode) * length
         if out is None:
             out = np.empty((len(steps), *rows.shape[1:]), rows.dtype)
-        out[mine] = rows[steps[mine] - lo]
+        out[mine] = rows[steps[mine] - offset]
     return out
 
 
