@@ -10,7 +10,9 @@ No held-out prompt is contained word for word in any caption (checked at start).
 Routes: ``behaviours`` (the z whose own rollouts from two resets are captioned nearest the prompt,
 replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
 ``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
-``mapper`` (prompt embedding -> z, imagination-free) and ``random`` (a random z, the bar).
+``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
+the text bridge to the video model, its imagined clip projected and imitated; walker only, the one domain
+with a video model) and ``random`` (a random z, the bar).
 
 Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
 kneeling, "Dance" as lively joints while upright; they count, but read their strips.
@@ -40,7 +42,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3")
-ROUTES = ("behaviours", "captions", "captions-search", "mapper", "random")
+ROUTES = ("behaviours", "captions", "captions-search", "mapper", "imagine", "random")
 Check = Callable[[Clip], bool]
 
 

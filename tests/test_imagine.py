@@ -434,8 +434,9 @@ def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_mod
     assert result.policy.act(result.projection.states[0]).shape == (6,)
     # imagined clips are imitated in closed form unless asked otherwise (rlzero.imitate says why)
     np.testing.assert_allclose(result.z, rz.model.imitation_inference(result.projection.states), rtol=1e-6)
-    with pytest.raises(ArtefactError, match="no text tower"):
-        rz.from_prompt("walk like a human", route="imagine")
+    # EfficientNet-Lite0 has no text tower: a text prompt reaches the video model through the text bridge
+    text = rz.from_prompt("walk like a human", route="imagine")
+    assert text.imagined.shape == (32, 64, 64, 3) and text.projection.states.shape == (32, 24)
 
 
 def test_committed_mapper_belongs_to_the_committed_fb_model():

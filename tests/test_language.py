@@ -11,6 +11,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from rlzero.artifacts import REPO_ARTIFACTS
+
 from rlzero.bfm import FBConfig, FBModel
 from rlzero.encoders.text import TextEncoder
 from rlzero.language import describe
@@ -124,3 +126,20 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
     assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]
     assert summary["return"] > 0 and summary["distinct_states"] > 1
+
+
+def test_a_prompt_is_imagined_through_the_text_bridge_on_the_committed_walker():
+    from rlzero.language.bridge import BRIDGE_DIR, load_bridge
+    from rlzero.pipeline import RLZero
+
+    rz = RLZero.load("walker")
+    bridge = load_bridge(REPO_ARTIFACTS / "walker" / "language", "walker")
+    assert bridge.cfg.z_dim == rz.imaginer().model.cfg.embed_dim
+    lying, standing = (rz.from_prompt(p, route="imagine") for p in ("lie on your back", "stand up"))
+    assert lying.imagined.shape[1:] == (64, 64, 3) and lying.timings["imagine_s"] > 0
+    # the two prompts are imagined, projected and imitated differently: their projected states differ
+    height = rz.projector.grounding.states[:, 14]  # walker: 14 orientation entries, then the torso height
+    assert height[standing.projection.indices].mean() > height[lying.projection.indices].mean()
+    with pytest.raises(Exception, match="no text bridge"):
+        load_bridge(REPO_ARTIFACTS / "cheetah" / "language", "cheetah")
+    assert BRIDGE_DIR == "bridge"

@@ -33,7 +33,7 @@ def artefacts(tmp_path_factory):
              "--steps", "30", "--eval-every", "0", "--quiet", *TINY)
     assert r.returncode == 0, r.stderr
     os.replace(root / "run" / "model", root / "walker" / "bfm")
-    for name in ("inference.safetensors", "inference.sha256"):
+    for name in ("inference.safetensors", "inference.json"):
         os.replace(root / "run" / name, root / "walker" / "bfm" / name)
     from rlzero.data import Dataset
 
@@ -135,8 +135,8 @@ def test_clear_errors(artefacts, tmp_path):
     with pytest.raises(ArtefactError, match="rlzero publish-index"):
         RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
     rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
-    with pytest.raises(ArtefactError, match="no text tower|rlzero train-imagine"):  # no text-video weights here
-        rz.from_prompt("do lunges", route="imagine")
+    with pytest.raises(ArtefactError, match="no video model for cheetah.*rlzero train-imagine"):
+        RLZero.load("cheetah").from_prompt("do lunges", route="imagine")
 
 
 def test_outputs_of_a_prompt_include_the_imagined_video(artefacts, tmp_path):

@@ -42,6 +42,7 @@ from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, TrackingPolicy, infer_z, tracking_policy
 from .imitate.search import search_z
+from .language.bridge import load_bridge
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
@@ -103,6 +104,7 @@ class RLZero:
         self._libraries: dict[str, CaptionLibrary] = {}
         self._text = TextEncoder()  # weights load on the first prompt
         self._mapper: LatentMapper | None = None
+        self._bridge: LatentMapper | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -260,9 +262,10 @@ class RLZero:
         clip, and their states are imitated like a projected video's. ``route="mapper"``: the prompt's
         embedding mapped to z. ``Result.imagined`` holds frames of the matched clips, rendered from their
         joint positions, and ``Result.prompt`` the nearest captions.
-        ``route="imagine"``: the paper's chain, a video model imagines a clip that is projected and imitated;
-        it needs a video model trained on a video-language encoder (the committed walker model uses
-        EfficientNet-Lite0, which has no text tower, and the error says what to pass instead).
+        ``route="imagine"``: the paper's chain, a video model imagines a clip that is projected and imitated.
+        The prompt reaches the video model through its encoder's text tower, or, for an encoder without one
+        (the committed walker model's EfficientNet-Lite0), through the text bridge learnt from the agent's
+        captioned clips (:mod:`rlzero.language.bridge`).
         """
         if route not in ROUTES:
             raise ValueError(f"unknown route {route!r}; choose one of: {', '.join(ROUTES)}")
@@ -274,10 +277,26 @@ class RLZero:
         imaginer = self.imaginer()
         start = time.perf_counter()
         try:
-            frames = imaginer.from_text(prompt)
+            if imaginer.encoder.has_text:
+                frames = imaginer.from_text(prompt)
+            else:
+                frames = imaginer.model.imagine(self.bridge(imaginer).infer(self.embed_prompt(prompt)))
         except (ImagineError, EncoderError) as exc:
             raise ArtefactError(str(exc)) from exc
         return self._from_imagined(frames, time.perf_counter() - start, method)
+
+    def bridge(self, imaginer: Imaginer) -> LatentMapper:
+        """The caption -> clip embedding bridge of a video model without a text tower, loaded on first use."""
+        if self._bridge is None:
+            try:
+                self._bridge = load_bridge(language_dir(self.domain), self.domain)
+            except ImagineError as exc:
+                raise ArtefactError(str(exc)) from exc
+            if self._bridge.cfg.z_dim != imaginer.model.cfg.embed_dim:
+                raise ArtefactError(f"the text bridge gives {self._bridge.cfg.z_dim}-d embeddings, the video model "
+                                    f"takes {imaginer.model.cfg.embed_dim}-d ones; remake it with `rlzero caption "
+                                    f"--domain {self.domain} --publish`")
+        return self._bridge
 
     def from_video_prompt(self, video: str | Path | np.ndarray, *, method: str = IMAGINED_METHOD) -> Result:
         """A reference video as the prompt: embed it, imagine the domain's version, project and imitate that."""

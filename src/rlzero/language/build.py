@@ -3,7 +3,9 @@
 Two libraries: the grounding set's windows (``grounding``), and z rollouts from fresh resets
 (``behaviours``, :mod:`rlzero.language.behaviours`, the rollouts cached under ``run``). The mapper
 learns caption embedding -> closed-form z on the behaviours, the paper's recipe for imagination-free
-RLZero (a rollout of a random z, embedded, and the z imitating it), validated on held-out rollouts.
+RLZero (a rollout of a random z, embedded, and the z imitating it), validated on held-out rollouts. A
+domain with a video model also gets the text bridge (:mod:`rlzero.language.bridge`), so a prompt can be
+imagined.
 """
 
 from __future__ import annotations
@@ -14,10 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from ..bfm import FBModel
+from ..artifacts import imagine_dir
 from ..encoders.text import TextEncoder
+from ..imagine.inference import Imaginer
 from ..imagine.mapper import LatentMapper, MapperConfig, bfm_fingerprint, train_mapper
 from ..project.grounding import META_FILE, GroundingSet
 from .behaviours import BehaviourConfig, roll_out_behaviours
+from .bridge import BRIDGE_DIR, build_bridge
 from .library import CaptionLibrary
 
 MAPPER_DIR = "mapper"
@@ -47,6 +52,11 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
         mapper, stats = train_mapper(cfg_m, embeddings, z, groups=np.asarray(clip), domain=domain,
                                      encoder_spec=encoder.spec, bfm=bfm_fingerprint(model), seed=seed)
         mapper.save(folder / MAPPER_DIR)
+    if mapper_steps and (imagine_dir(domain) / "config.json").exists():
+        bridge, bridge_stats = build_bridge(libraries["grounding"], grounding, Imaginer.load(domain),
+                                            steps=mapper_steps, seed=seed)
+        bridge.save(folder / BRIDGE_DIR)
+        stats.update({f"bridge_{k}": v for k, v in bridge_stats.items()})
     return libraries, stats
 
 

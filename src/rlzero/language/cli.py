@@ -44,6 +44,9 @@ def caption(
     if stats:
         typer.echo(f"mapper, cosine to the clip z on held-out episodes: {stats['val_cos_end']:.3f} (a constant "
                    f"guess: {stats['val_cos_mean_z']:.3f}, untrained: {stats['val_cos_start']:.3f})")
+    if "bridge_val_cos_end" in stats:
+        typer.echo(f"text bridge, cosine to the clip embedding on held-out windows: {stats['bridge_val_cos_end']:.3f} "
+                   f"(a constant guess: {stats['bridge_val_cos_mean_z']:.3f})")
 
 
 def register(app: typer.Typer) -> None:
