@@ -21,7 +21,7 @@ import torch
 import torch.nn.functional as F
 
 from ..data.render import render_physics
-from ..files import atomic_write_text
+from ..files import atomic_path, atomic_write_text
 from .base import resize_batch
 from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
 
@@ -113,8 +113,8 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     else:
         frames, settings = render_segments(domain, rollouts.physics, starts, cfg.segment_length, cfg.mix, cfg.seed,
                                            progress)
-        np.save(out / "frames.tmp.npy", frames)
-        (out / "frames.tmp.npy").replace(cache)
+        with atomic_path(cache) as tmp:
+            np.save(tmp, frames)
         atomic_write_text(cache_meta, json.dumps({"starts": starts.tolist(), "length": cfg.segment_length,
                                                  "settings": settings}))
     idx = starts[:, None] + np.arange(cfg.segment_length)[None]

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..files import atomic_path
 from tqdm import tqdm
 
 from ..data.store import Dataset, DatasetError
@@ -93,9 +95,8 @@ def _episode_embeddings(ds: Dataset, encoder: ClipEncoder, episode: int, frames:
     emb = emb.astype(np.float32)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp.npy")
-        np.save(tmp, emb)
-        tmp.replace(path)
+        with atomic_path(path) as tmp:
+            np.save(tmp, emb)
     return emb
 
 
