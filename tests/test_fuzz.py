@@ -131,7 +131,7 @@ def test_every_damaged_artefact_is_refused_by_its_loader(tmp_path, kind):
     with pytest.raises(error, match=str(folder)):
         load(folder, "walker")
     target.write_bytes(pristine)
-    meta = next(p for p in folder.iterdir() if p.suffix == ".json")
+    meta = next(p for p in sorted(folder.iterdir()) if p.suffix == ".json" and p.name != "inference.json")
     meta.write_text("{not json")
     with pytest.raises(error, match=str(meta)):
         load(folder, "walker")

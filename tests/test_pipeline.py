@@ -166,3 +166,15 @@ def test_wrong_arguments_fail_with_what_was_expected():
         rz.from_video(42)
     with pytest.raises(ValueError, match="episodes must be at least 1, got 0"):
         Policy(rz.model, rz.model.sample_z(1)[0]).rollout(episodes=0)
+
+
+def test_a_grayscale_clip_is_projected_with_a_warning(tmp_path):
+    from rlzero.artifacts import REPO_ARTIFACTS
+    from rlzero.pipeline import write_outputs
+    from rlzero.project import load_video
+
+    rz = RLZero.load("walker")
+    frames = np.stack(load_video(REPO_ARTIFACTS / "walker" / "demo" / "reference.mp4")).mean(-1).astype(np.uint8)
+    result = rz.from_video(frames, with_frames=False)
+    summary = write_outputs(result, tmp_path / "o", task=None, seed=0)
+    assert any("grayscale frames were repeated" in w for w in summary["warnings"])

@@ -225,3 +225,13 @@ def test_a_damaged_state_chunk_a_projection_reads_is_refused(tmp_path):
     chunk.write_bytes(bytes(data))
     with pytest.raises(DatasetError, match="episode 1 .* corrupted|unreadable"):
         project_video(clip, index)
+
+
+def test_converted_frames_are_named_for_the_user():
+    from rlzero.project.video import conversion_note
+
+    rgb = np.zeros((2, 8, 8, 3), np.uint8)
+    assert conversion_note(rgb) is None
+    assert "grayscale" in conversion_note(np.zeros((2, 8, 8), np.uint8))
+    assert "composited over white" in conversion_note(np.zeros((2, 8, 8, 4), np.uint8))
+    assert "float32 values" in conversion_note(rgb.astype(np.float32))

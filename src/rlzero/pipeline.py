@@ -46,6 +46,7 @@ from .language.bridge import load_bridge
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
+from .project.video import conversion_note
 from .project.grounding import GroundingError, physics_from_qpos
 from .project.projection import FrameIndexProjector
 from .project.pose_index import PoseIndex
@@ -188,6 +189,8 @@ class RLZero:
         start = time.perf_counter()
         projection = self.projector.project(frames, with_frames=False)
         timings["project_s"] = time.perf_counter() - start
+        if note := conversion_note(frames):
+            projection.info["converted"] = note
         start = time.perf_counter()
         policy, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start
@@ -379,6 +382,8 @@ def projection_warnings(indices: np.ndarray, frames: np.ndarray | None = None,
     A pose projection in which few frames had a confident detection (``info``) rests on filled-in keypoints.
     """
     warnings = []
+    if (info or {}).get("converted"):
+        warnings.append(info["converted"])
     rate = (info or {}).get("detection_rate")
     if rate is not None and rate < PoseIndex.low_detection:
         warnings.append(f"a body was detected with confidence in {rate:.0%} of the frames; the others' keypoints were "

@@ -94,6 +94,22 @@ def _to_uint8(frame: np.ndarray, i: int) -> np.ndarray:
     raise VideoError(f"frame {i}: cannot read dtype {frame.dtype} as image values")
 
 
+def conversion_note(frames: Sequence[np.ndarray] | np.ndarray) -> str | None:
+    """What :func:`to_rgb_frames` changed about these frames, for the user, or None for plain uint8 RGB:
+    the encoders were trained on colour frames, so a grayscale or composited clip projects less surely."""
+    first = np.asarray(frames[0]) if len(frames) else None
+    if first is None:
+        return None
+    changes = []
+    if first.ndim == 2 or first.shape[-1] == 1:
+        changes.append("grayscale frames were repeated to RGB (the encoders know colour frames only)")
+    elif first.shape[-1] == 4:
+        changes.append("RGBA frames were composited over white")
+    if first.dtype != np.uint8:
+        changes.append(f"{first.dtype} values were read as 0-255 image values")
+    return "; ".join(changes) + "; the projection may be less certain than for a colour video" if changes else None
+
+
 def to_rgb_frames(frames: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]:
     """Each frame as uint8 (H, W, 3): grayscale is repeated, alpha is composited over white.
 
