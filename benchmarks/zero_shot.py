@@ -1,12 +1,13 @@
 """Zero-shot returns of the committed FB models: reward inference from relabelled data, ground-truth score.
 
-Usage: python benchmarks/zero_shot.py [--domains walker stickman ...] [--episodes 10]
+Usage: python benchmarks/zero_shot.py [--domains walker stickman ...] [--episodes 10] [--ray [--workers N]]
 
 For every task of every domain with a model in artifacts/<domain>/bfm: z = normalise(E[r(s) B(s)]) over the
 shipped relabelled subsample (the paper's z), and the same from mean-centred rewards (``reward_inference``'s
 ``center``), pi_z rolled out for ``--episodes`` seeded episodes, mean +- std of the true return. The floors
 are those of the BFM issue. Writes benchmarks/results/zero_shot.json and .md; rows of domains not named in
-``--domains`` are kept from the last run.
+``--domains`` are kept from the last run. ``--ray`` (``--ray-address``, or ``RLZERO_RAY_ADDRESS``) runs every
+(domain, task) cell as a Ray task on ``--workers`` CPUs: the same seeds, so the same numbers.
 """
 
 from __future__ import annotations
@@ -54,30 +55,49 @@ def train_facts(folder: Path, model: FBModel) -> dict[str, float | str]:
     return {**facts, "gradient_steps": steps[-1], "train_minutes": seconds / 60}
 
 
+def cell(domain: str, task: str, episodes: int) -> dict:
+    """One task's reward-inference returns, plain and centred (a Ray task with ``--ray``)."""
+    folder = bfm_dir(domain)
+    model = FBModel.load(folder, expected_domain=domain)
+    data = InferenceData.load(folder / INFERENCE_FILE, domain)
+    start = time.perf_counter()
+    r = zero_shot(model, data, task, episodes=episodes, seed=0)
+    c = zero_shot(model, data, task, episodes=episodes, seed=0, center=True)
+    return {"mean": r.mean, "std": r.std, "centred_mean": c.mean, "centred_std": c.std,
+            "floor": FLOORS.get((domain, task)), "seconds": time.perf_counter() - start}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--domains", nargs="+", default=list(DOMAINS))
     parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--ray", action="store_true", help="run the cells as Ray tasks")
+    parser.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"))
+    parser.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")
     args = parser.parse_args()
     path = RESULTS / "zero_shot.json"
     results: dict[str, dict] = {}
+    cells = []
     for domain in args.domains:
         folder = bfm_dir(domain)
         if not (folder / "config.json").exists():
             print(f"{domain}: no model at {folder}, skipped")
             continue
         model = FBModel.load(folder, expected_domain=domain)
-        data = InferenceData.load(folder / INFERENCE_FILE)
         results[domain] = {"train": train_facts(folder, model), "episodes": args.episodes, "tasks": {},
                            "command": f"python benchmarks/zero_shot.py --domains {domain} --episodes {args.episodes}"}
-        for task in get_domain(domain).spec.tasks:
-            start = time.perf_counter()
-            r = zero_shot(model, data, task, episodes=args.episodes, seed=0)
-            c = zero_shot(model, data, task, episodes=args.episodes, seed=0, center=True)
-            results[domain]["tasks"][task] = {"mean": r.mean, "std": r.std, "centred_mean": c.mean,
-                                              "centred_std": c.std, "floor": FLOORS.get((domain, task)),
-                                              "seconds": time.perf_counter() - start}
-            print(domain, task, f"{r.mean:.1f} +- {r.std:.1f}, centred {c.mean:.1f} +- {c.std:.1f}")
+        cells += [(domain, task) for task in get_domain(domain).spec.tasks]
+    if args.ray or args.ray_address:
+        from rlzero.data.ray_jobs import init_ray
+
+        ray = init_ray(args.ray_address, args.workers)
+        remote = ray.remote(num_cpus=1)(cell)
+        answers = ray.get([remote.remote(d, t, args.episodes) for d, t in cells])
+    else:
+        answers = [cell(d, t, args.episodes) for d, t in cells]
+    for (domain, task), r in zip(cells, answers):
+        results[domain]["tasks"][task] = r
+        print(domain, task, f"{r['mean']:.1f} +- {r['std']:.1f}, centred {r['centred_mean']:.1f} +- {r['centred_std']:.1f}")
     results = with_kept_domains(path, "results", results, args.domains, DOMAINS)
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps({"results": results}, indent=2))
