@@ -2,6 +2,9 @@
 
 Usage: python benchmarks/coverage.py --rnd data/walker-rnd --random data/walker-random [--steps 200000]
 
+``--labels A B --name STEM`` compares any two datasets under other names (e.g. an RND run on N Ray workers
+against one on 1).
+
 Both datasets are cut to the same number of steps (the first ``--steps``). Reported per explorer: the share
 of steps in a rare, task-relevant state (torso upright and high; for cheetah, moving fast), the mean of every task's
 reward relabelled from physics, and the number of occupied cells of a 2-D PCA projection fitted on both
@@ -61,9 +64,11 @@ def main() -> None:
     parser.add_argument("--random", type=Path, required=True)
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--sample", type=int, default=20_000, help="steps sampled for the physics-based metrics")
+    parser.add_argument("--labels", nargs=2, default=["rnd", "random"], help="names of the two datasets")
+    parser.add_argument("--name", default=None, help="result file stem (default coverage_<domain>)")
     args = parser.parse_args()
 
-    sets = {"rnd": Dataset.open(args.rnd), "random": Dataset.open(args.random)}
+    sets = {args.labels[0]: Dataset.open(args.rnd), args.labels[1]: Dataset.open(args.random)}
     domains = {ds.domain for ds in sets.values()}
     if len(domains) != 1:
         raise SystemExit(f"datasets are of different domains: {domains}")
@@ -103,14 +108,16 @@ def main() -> None:
     fig.suptitle(f"{domain}: visited states, first {steps} steps (PCA of standardised states)")
     fig.tight_layout()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    fig.savefig(RESULTS / f"coverage_{domain}.png", dpi=100)
+    stem = args.name or f"coverage_{domain}"
+    fig.savefig(RESULTS / f"{stem}.png", dpi=100)
 
-    atomic_write_text(RESULTS / f"coverage_{domain}.json", json.dumps(result, indent=2))
+    atomic_write_text(RESULTS / f"{stem}.json", json.dumps(result, indent=2))
     tasks = env.spec.tasks
     lines = [
         f"# Coverage, {domain}, first {steps} steps per explorer",
         "",
-        f"`python benchmarks/coverage.py --rnd {args.rnd} --random {args.random} --steps {args.steps}`",
+        f"`python benchmarks/coverage.py --rnd {args.rnd} --random {args.random} --steps {args.steps}"
+        + (f" --labels {' '.join(repr(x) for x in args.labels)} --name {stem}`" if args.name else "`"),
         "",
         f"| explorer | {RARE_POSE[domain]} | PCA cells (of 1600) | " + " | ".join(f"mean r {t}" for t in tasks) + " |",
         "|---|---|---|" + "---|" * len(tasks),
@@ -118,7 +125,7 @@ def main() -> None:
     for name, r in result["explorers"].items():
         lines.append(f"| {name} | {r['rare_pose_share']:.2%} | {r['pca_cells_occupied']} | "
                      + " | ".join(f"{r['mean_reward'][t]:.3f}" for t in tasks) + " |")
-    atomic_write_text(RESULTS / f"coverage_{domain}.md", "\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"{stem}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
