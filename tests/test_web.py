@@ -67,6 +67,7 @@ def page(server):
 
 def test_video_upload_shows_three_videos_timings_and_return(server, page):
     url, outputs = server
+    expect(page.locator("#person-label")).to_be_hidden()  # walker has no pose path: no "a person" box
     page.set_input_files("#video-file", str(REFERENCE))
     page.click("#video-go")
     expect(page.locator("#results")).to_be_visible(timeout=45_000)

@@ -34,8 +34,9 @@ class PoseIndex:
 
     name = "pose"
     k = 1  # one frame's pose is one query: keypoints carry no velocity, so nothing is gained by stacks
-    #: mean cosine below which the clip is warned about (a pose the stickman never took)
-    low_similarity = 0.9
+    #: mean cosine below which the clip is warned about (a pose the stickman never took): the stickman's own
+    #: renders scored 0.97-0.98 through MediaPipe, people's motion capture 0.87-0.94 (cross_embodied.md)
+    low_similarity = 0.8
     #: share of frames with a confident detection below which the clip is warned about
     low_detection = 0.7
 

@@ -21,6 +21,9 @@ function fillTasks() {
   select.replaceChildren(new Option("(none)", ""));
   for (const task of domain ? domain.tasks : []) select.add(new Option(task, task));
   if (domain && domain.tasks.length) select.value = domain.tasks[0];
+  const pose = Boolean(domain && domain.encoders.includes("pose"));  // a person's video: the stickman only
+  $("person-label").hidden = !pose;
+  if (!pose) $("person").checked = false;
 }
 
 async function loadDomains() {
