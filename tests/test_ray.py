@@ -79,3 +79,19 @@ def test_rendering_on_ray_gives_the_frames_one_process_gives(tmp_path):
     render_dataset(tmp_path / "a", workers=1, progress=False)
     render_ray(tmp_path / "b", workers=2, progress=False)
     assert Dataset.open(tmp_path / "a").manifest.frame_checksums == Dataset.open(tmp_path / "b").manifest.frame_checksums
+
+
+def test_embeddings_on_ray_equal_one_process(tmp_path):
+    from rlzero.data.ray_jobs import embed_map
+    from rlzero.data.render import render_dataset
+    from rlzero.encoders.pixels import PixelEncoder
+    from rlzero.project.embeddings import build_embeddings
+
+    ds = collect("walker", "random", 3000, tmp_path / "d", seed=0, progress=False)
+    render_dataset(ds.root, workers=1, progress=False)
+    ds = Dataset.open(ds.root)
+    encoder = PixelEncoder()
+    local = np.array(build_embeddings(ds, encoder, chunk_episodes=1).frames)
+    on_ray = build_embeddings(ds, encoder, chunk_episodes=1, rebuild=True,
+                              chunk_map=embed_map(ds.root, encoder.spec, workers=2))
+    np.testing.assert_array_equal(np.array(on_ray.frames), local)

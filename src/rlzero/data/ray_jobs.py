@@ -14,7 +14,9 @@ refilled from its committed episodes, so it resumes close to, not bit for bit at
 driver is resumed like a one-process run: rerun the same command.
 
 Rendering. Each episode is a Ray task that writes its own frame chunk and returns its checksum; the
-driver commits the checksums. On a cluster the dataset folder must be on storage every node can reach.
+driver commits the checksums. Embedding (``rlzero index --ray``): Ray workers, each with the encoder
+loaded once, embed chunks of episodes and the driver writes them in order. On a cluster the dataset
+folder must be on storage every node can reach.
 
 Ray is an optional extra (``pip install 'rlzero[ray]'``).
 """
@@ -199,3 +201,40 @@ def render_ray(root: str | Path, *, workers: int = 2, address: str | None = None
         bar.update(length)
     bar.close()
     return ds
+
+
+class EmbedWorker:
+    """One Ray worker holding an encoder (loaded once: EfficientNet or SigLIP weights are not per chunk)."""
+
+    def __init__(self, root: str, spec: dict) -> None:
+        import torch
+
+        from ..encoders import encoder_from_spec
+
+        torch.set_num_threads(1)
+        self.ds = Dataset.open(root)
+        self.encoder = encoder_from_spec(spec)
+
+    def embed(self, episodes: list[int]) -> np.ndarray:
+        from ..project.embeddings import embed_episodes
+
+        return embed_episodes(self.ds, self.encoder, episodes)
+
+
+def embed_map(root: str | Path, spec: dict, *, workers: int = 2, address: str | None = None):
+    """A ``chunk_map`` for :func:`rlzero.project.embeddings.build_embeddings`: chunks on Ray workers,
+    embeddings yielded in chunk order."""
+    ray = init_ray(address, workers)
+    remote = ray.remote(num_cpus=1, max_restarts=RESTARTS, max_task_retries=RESTARTS)(EmbedWorker)
+    actors = [remote.remote(str(root), spec) for _ in range(workers)]
+
+    def run(groups: list[list[int]]):
+        refs = [actors[i % workers].embed.remote(g) for i, g in enumerate(groups)]
+        try:
+            for ref in refs:
+                yield ray.get(ref)
+        finally:
+            for actor in actors:
+                ray.kill(actor)
+
+    return run

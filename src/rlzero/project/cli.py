@@ -39,6 +39,9 @@ def index(
     max_steps: int = typer.Option(None, help="embed only the episodes covering the first N steps"),
     rebuild: bool = typer.Option(False, help="embed again, replacing saved embeddings of this encoder"),
     quiet: bool = typer.Option(False),
+    ray: bool = typer.Option(False, "--ray", help="embed on Ray workers (pip install 'rlzero[ray]')"),
+    ray_address: str = typer.Option(None, envvar="RLZERO_RAY_ADDRESS", help="a running Ray cluster; implies --ray"),
+    workers: int = typer.Option(2, help="with --ray: workers"),
 ) -> None:
     """Embed a dataset's frames and build a frame-stack index (once per dataset, encoder, k and kind)."""
     from ..data.store import Dataset, DatasetError
@@ -50,9 +53,14 @@ def index(
         ds = Dataset.open(dataset)
         enc = _encoder(encoder, model)
         t = time.perf_counter()
+        chunk_map = None
+        if ray or ray_address:
+            from ..data.ray_jobs import embed_map
+
+            chunk_map = embed_map(ds.root, enc.spec, workers=workers, address=ray_address)
         path = build_index(ds, enc, k=k, stack=stack, kind=kind, max_steps=max_steps, progress=not quiet,
-                           rebuild=rebuild)
-    except (DatasetError, EncoderError, EmbeddingError, ValueError) as exc:
+                           rebuild=rebuild, chunk_map=chunk_map)
+    except (DatasetError, EncoderError, EmbeddingError, ValueError, RuntimeError) as exc:
         fail(str(exc))
     typer.echo(f"{path} ({time.perf_counter() - t:.1f} s)")
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import zlib
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -132,10 +133,24 @@ def open_embeddings(ds: Dataset, encoder: Encoder | str, spec: dict[str, Any] | 
     return FrameEmbeddings(ds, folder, meta)
 
 
+def embed_episodes(ds: Dataset, encoder: Encoder, episodes: list[int]) -> np.ndarray:
+    """Per-step embeddings of whole ``episodes``: their frames, or their physics for a physics encoder."""
+    L = ds.manifest.episode_length
+    if encoder.uses_physics:
+        return encoder.encode_physics(ds.domain, np.concatenate([ds.read("physics", e * L, (e + 1) * L) for e in episodes]))
+    return encoder.encode_images(np.concatenate([ds.frames(e * L, (e + 1) * L) for e in episodes]))
+
+
+ChunkMap = Callable[[list[list[int]]], Iterator[np.ndarray]]
+
+
 def build_embeddings(ds: Dataset, encoder: Encoder, *, max_steps: int | None = None, chunk_episodes: int = 10,
-                     progress: bool = False, rebuild: bool = False) -> FrameEmbeddings:
+                     progress: bool = False, rebuild: bool = False, chunk_map: ChunkMap | None = None) -> FrameEmbeddings:
     """Embed every rendered episode (all episodes for physics-based encoders) or those covering the first
     ``max_steps`` steps; reuses saved embeddings of the same encoder and episodes unless ``rebuild``.
+
+    ``chunk_map`` embeds the chunks elsewhere (e.g. on Ray workers, :func:`rlzero.data.ray_jobs.embed_map`),
+    yielding their embeddings in order; this process writes them.
 
     Embeddings of the same encoder with another configuration (e.g. 8x8 instead of 16x16 pixels) are not
     replaced without ``rebuild``: the dataset may be a committed index whose projection depends on them."""
@@ -167,15 +182,14 @@ def build_embeddings(ds: Dataset, encoder: Encoder, *, max_steps: int | None = N
         old.unlink(missing_ok=True)
     bar = tqdm(total=len(episodes) * L, disable=not progress, unit="frame", desc=f"embed {encoder.key}")
 
+    groups = [episodes[i : i + chunk_episodes] for i in range(0, len(episodes), chunk_episodes)]
+
     def fill(arr: np.ndarray) -> None:
-        for i in range(0, len(episodes), chunk_episodes):
-            group = episodes[i : i + chunk_episodes]
-            if encoder.uses_physics:
-                physics = np.concatenate([ds.read("physics", e * L, (e + 1) * L) for e in group])
-                emb = encoder.encode_physics(ds.domain, physics)
-            else:
-                emb = encoder.encode_images(np.concatenate([ds.frames(e * L, (e + 1) * L) for e in group]))
-            arr[i * L : (i + len(group)) * L] = emb
+        results = chunk_map(groups) if chunk_map else (embed_episodes(ds, encoder, g) for g in groups)
+        row = 0
+        for group, emb in zip(groups, results):
+            arr[row : row + len(group) * L] = emb
+            row += len(group) * L
             bar.update(len(group) * L)
 
     _atomic_npy(folder / "frames.npy", (len(episodes) * L, encoder.dim), STORE_DTYPE, fill)

@@ -23,6 +23,7 @@ from ..data.store import Dataset
 from ..encoders import Encoder
 from ..files import atomic_path, atomic_write_text
 from .embeddings import (
+    ChunkMap,
     EmbeddingError,
     FrameEmbeddings,
     build_embeddings,
@@ -126,14 +127,15 @@ def index_path(emb: FrameEmbeddings, k: int, stack: str, kind: str) -> Path:
 
 
 def build_index(ds: Dataset, encoder: Encoder, *, k: int = 3, stack: str = "mean", kind: str = "ivf",
-                max_steps: int | None = None, progress: bool = False, rebuild: bool = False, **params: Any) -> Path:
+                max_steps: int | None = None, progress: bool = False, rebuild: bool = False,
+                chunk_map: ChunkMap | None = None, **params: Any) -> Path:
     """Embed the dataset if needed (``rebuild``: embed again, replacing what is saved), build its stacks,
     and (for FAISS kinds) write the index; returns the file that :meth:`ProjectionIndex.load` reads (the
     stack file for ``chunked``)."""
     check_stack(k, stack)
     if kind not in INDEX_KINDS:
         raise ValueError(f"unknown index kind {kind!r}; choose one of: {', '.join(INDEX_KINDS)}")
-    emb = build_embeddings(ds, encoder, max_steps=max_steps, progress=progress, rebuild=rebuild)
+    emb = build_embeddings(ds, encoder, max_steps=max_steps, progress=progress, rebuild=rebuild, chunk_map=chunk_map)
     stacks = emb.stacks(k, stack)
     if kind == "chunked":
         return emb.stacks_path(k, stack)
