@@ -8,8 +8,9 @@
 2. Fuzz run. Random frame arrays (any shape, dtype, channel count, NaN) through ``RLZero.from_video`` and
    randomly cut, flipped and padded copies of the demo mp4 through ``load_video``: each case ends in a
    result, a clear error (``VideoError`` / ``EncoderError``) or a crash.
-3. kill -9 during training. A tiny ``rlzero train`` is killed with SIGKILL once it has checkpointed, then
-   rerun with the same command; its loss curve is compared, step by step, with an uninterrupted run's.
+3. kill -9 during collection and training. ``rlzero collect`` (RND) and a tiny ``rlzero train`` are killed
+   with SIGKILL mid-run, then rerun with the same command; the dataset is compared episode by episode, and
+   the loss curve step by step, with an uninterrupted run's.
 
     python benchmarks/reliability.py [--cases 300]
 """
@@ -226,6 +227,31 @@ def kill_during_training(tmp: Path, steps: int = 6000, logged: int = 2000) -> di
             "compared": keys, "final_model": (killed / "model" / "config.json").exists()}
 
 
+def kill_during_collection(tmp: Path, steps: int = 8000, after: int = 3) -> dict:
+    """Kill an RND collection once ``after`` episodes are committed, resume it, compare with a whole run."""
+    from rlzero.data import Dataset
+
+    rlzero = [sys.executable, "-m", "rlzero.cli", "collect", "--domain", "walker", "--explorer", "rnd", "--steps",
+              str(steps), "--seed", "3", "--quiet", "--set", "seed_steps=1000"]
+    subprocess.run([*rlzero, "--out", str(tmp / "whole-data")], check=True, capture_output=True)
+    killed = tmp / "killed-data"
+    proc = subprocess.Popen([*rlzero, "--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and proc.poll() is None:
+        manifest = killed / "manifest.json"
+        if manifest.exists() and json.loads(manifest.read_text()).get("num_episodes", 0) >= after:
+            time.sleep(0.7)  # inside the next episode
+            break
+        time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    at_kill = json.loads((killed / "manifest.json").read_text())["num_episodes"]
+    subprocess.run([*rlzero, "--out", str(killed)], check=True, capture_output=True)
+    whole, resumed = Dataset.open(tmp / "whole-data"), Dataset.open(killed)
+    return {"killed_after_episodes": at_kill, "episodes": resumed.num_episodes,
+            "identical": whole.manifest.checksums == resumed.manifest.checksums}
+
+
 def markdown(r: dict) -> str:
     lines = ["# Reliability", "", f"`{r['command']}`", "", "## Each damage x each loader", "",
              "| loader | " + " | ".join(DAMAGES) + " |", "|---|" + "---|" * len(DAMAGES)]
@@ -236,6 +262,11 @@ def markdown(r: dict) -> str:
     for kind, c in f["counts"].items():
         lines.append(f"| {kind} | {f['cases']} | {c['result']} | {c['clear error']} | {c['crash']} |")
     lines += [f"- {c}" for c in f["crashes"]]
+    c = r["kill_collection"]
+    lines += ["", "## kill -9 during collection", "",
+              f"`rlzero collect --explorer rnd` (walker, 8 episodes) was killed with SIGKILL with {c['killed_after_episodes']} "
+              f"episodes committed and rerun with the same command: {c['episodes']} episodes, "
+              f"{'every episode checksum equal to' if c['identical'] else 'checksums DIFFERENT from'} an uninterrupted run's."]
     k = r["kill"]
     lines += ["", "## kill -9 during training", "",
               f"A tiny walker run (a log row every 1000 gradient steps, a checkpoint every 500) was killed with "
@@ -255,7 +286,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         result = {"faults": fault_table(tmp), "fuzz": fuzz(args.cases, args.seed, tmp),
-                  "kill": kill_during_training(tmp), "command": f"python benchmarks/reliability.py --cases {args.cases}"}
+                  "kill_collection": kill_during_collection(tmp), "kill": kill_during_training(tmp), "command": f"python benchmarks/reliability.py --cases {args.cases}"}
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(args.out / "reliability.json", json.dumps(result, indent=1))
     atomic_write_text(args.out / "reliability.md", markdown(result))
