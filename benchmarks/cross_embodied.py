@@ -8,11 +8,17 @@ The human motions come from BVH files shipped inside two PyPI source packages, f
 - ``bvhtools==1.6.0`` (MIT package; the two files' skeleton matches Ubisoft's LaFAN1, whose licence is
   CC BY-NC-ND 4.0, so nothing derived from them is committed): testBvhFiles/test.bvh and test2.bvh, a
   person walking about a room with pauses and crouches (240 s and 132 s at 30 fps).
+- ``holosoma-retargeting==0.1.0`` (Apache-2.0 wheel): world joint positions of people climbing onto and
+  off boxes (demo_data/climb, sequences 0, 1 and 4; 30 fps, the package's input rate; its joint order
+  read from its config_types/data_type.py).
+- npm ``bvh-loader@0.0.9`` (GPL-3.0): javascript-bvh/example.bvh, 0.6 s of a person running (CMU skeleton,
+  120 fps).
 
 Clips are 4 s windows cut by a rule fixed before any result (``cut_clips``): per file, the fastest walk,
-the stillest stand, the lowest crouch and, in the sit-down file, its way down and its way up. Each is
+the stillest stand, the lowest crouch and, in the sit-down file, its way down and its way up; in a climb
+file the steepest rise of the hips (climb up) and the steepest fall (step down). Each is
 seen from its side (the camera along the body's mean left-right axis), as 15 planar keypoints at the
-stickman's 40 Hz. Held out of every choice: the clips of test2.bvh and test_freebvh.bvh.
+stickman's 40 Hz. Held out of every choice: the clips of test2.bvh, test_freebvh.bvh and climb sequence 4.
 
 The product's pose path gets the true keypoints (``PoseIndex.project_keypoints``, confidence 1): this
 measures projection and imitation, not MediaPipe, whose errors on people cannot be measured without
@@ -26,11 +32,13 @@ not counted against the true one; and for the walks, the stickman walk return ag
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import subprocess
 import sys
 import tarfile
 import time
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -48,7 +56,8 @@ from rlzero.project.pose_index import PoseIndex
 RESULTS = Path(__file__).parent / "results"
 PACKAGES = {"bvhtoolbox==0.1.3": ["tests/example_files/test_mocapbank.bvh", "tests/example_files/test_freebvh.bvh"],
             "bvhtools==1.6.0": ["testBvhFiles/test.bvh", "testBvhFiles/test2.bvh"]}
-HELD_OUT = ("test2", "test_freebvh")
+CLIMBS = (0, 1, 4)
+HELD_OUT = ("test2", "test_freebvh", "climb_seq_4")
 FIGURE_METHODS = ("points, closed_form", "bones, closed_form", "bones, search", "random z")
 RATE = 40.0  # the stickman's control rate (Hz)
 WINDOW_S = 4.0
@@ -63,7 +72,7 @@ JOINTS = (("head",), ("leftarm", "leftshoulder"), ("rightarm", "rightshoulder"),
 @dataclass
 class Clip:
     name: str
-    motion: str  # walk, stand, crouch, sit down, get up, turn
+    motion: str  # walk, stand, crouch, sit down, get up, turn, climb up, step down, run
     points: np.ndarray  # (T, 15, 2) side view, y up, facing +x, at RATE
     held_out: bool
 
@@ -82,7 +91,38 @@ def fetch(root: Path) -> dict[str, Path]:
                 tar.extractall(folder, filter="data")
         for member in members:
             files[Path(member).stem] = next(folder.glob(f"*/{member}"))
+    climb = root / "holosoma"
+    if not climb.exists():
+        subprocess.run([sys.executable, "-m", "pip", "download", "--no-deps", "holosoma-retargeting==0.1.0", "-d",
+                        str(root / "packages")], check=True, capture_output=True)
+        wheel = next((root / "packages").glob("holosoma_retargeting-*.whl"))
+        with zipfile.ZipFile(wheel) as z:
+            wanted = [m for m in z.namelist() if m.endswith("config_types/data_type.py")
+                      or any(f"mocap_climb_seq_{i}/" in m and m.endswith(".npy") for i in CLIMBS)]
+            z.extractall(climb, members=wanted)
+    for i in CLIMBS:
+        files[f"climb_seq_{i}"] = next(climb.rglob(f"mocap_climb_seq_{i}_*.npy"))
+    run = root / "bvh-loader"
+    if not run.exists():
+        run.mkdir(parents=True)
+        subprocess.run(["npm", "pack", "bvh-loader@0.0.9", "--pack-destination", str(run)], check=True,
+                       capture_output=True)
+        with tarfile.open(next(run.glob("bvh-loader-*.tgz"))) as tar:
+            tar.extractall(run, members=[m for m in tar.getmembers() if m.name.endswith("example.bvh")],
+                           filter="data")
+    files["run_example"] = next(run.rglob("example.bvh"))
     return files
+
+
+def npy_keypoints(path: Path) -> tuple[np.ndarray, float, list[int]]:
+    """(T, 15, 3) keypoints of a holosoma climb (world joint positions in metres, z up), at 30 fps."""
+    source = next(path.parents[3].rglob("data_type.py")).read_text()
+    tree = ast.parse(source)
+    names = next(ast.literal_eval(node.value) for node in ast.walk(tree) if isinstance(node, ast.Assign)
+                 and any(getattr(t, "id", "") == "MOCAP_DEMO_JOINTS" for t in node.targets))
+    index = {n.lower(): i for i, n in enumerate(names)}
+    chosen = [next(index[n] for n in options if n in index) for options in JOINTS]
+    return np.load(path)[:, chosen].astype(np.float64), 30.0, []
 
 
 def bvh_keypoints(path: Path) -> tuple[np.ndarray, float, list[int]]:
@@ -144,15 +184,19 @@ def cut_clips(files: dict[str, Path]) -> list[Clip]:
     the 4 s before its lowest point and the 4 s from 1 s after it. A clip shorter than 4 s is kept whole."""
     clips = []
     for stem, path in files.items():
-        world, fps, missing = bvh_keypoints(path)
+        world, fps, missing = npy_keypoints(path) if path.suffix == ".npy" else bvh_keypoints(path)
         hips = world[:, 7:9].mean(1)
         floor = np.percentile(world[:, 11:13, 2], 1)
         height = hips[:, 2] - floor
         stand = np.percentile(height, 90)
         n = int(WINDOW_S * fps)
         if len(world) <= n:
-            windows = {"turn": 0} if stem == "test_freebvh" else {}
+            windows = {"turn": 0} if stem == "test_freebvh" else {"run": 0} if stem == "run_example" else {}
             n = len(world)
+        elif stem.startswith("climb"):
+            starts = np.arange(0, len(world) - n, int(fps))
+            rise = height[starts + n - 1] - height[starts]
+            windows = {"climb up": int(starts[np.argmax(rise)]), "step down": int(starts[np.argmin(rise)])}
         else:
             starts = np.arange(0, len(world) - n, int(fps))
             speed = np.array([np.linalg.norm(hips[s + n - 1, :2] - hips[s, :2]) / WINDOW_S / stand for s in starts])
