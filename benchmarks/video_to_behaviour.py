@@ -77,21 +77,22 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
                                     "request_s": request_s, "imitation": result.imitation}
             print(f"{domain} {task}: {name}: {ret.mean:.0f} of {reference.mean:.0f} "
                   f"({ret.mean / reference.mean:.2f})", flush=True)
-        if args.predicted:  # the state encoder's predictions imitated as they are, not snapped to the grounding set
-            predicted = rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames)))
-            ret = Policy(rz.model, rz.model.imitation_inference(predicted)).rollout(
+
+        def imitated(name: str, states: np.ndarray) -> None:
+            """A row for ``states`` imitated in closed form, outside the product's projection."""
+            ret = Policy(rz.model, rz.model.imitation_inference(states)).rollout(
                 task=task, episodes=args.episodes, seed=args.seed)
-            row["methods"]["state-cnn predicted states (not snapped), closed_form"] = {
-                "return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
-                "distinct_states": int(len(predicted)), "request_s": 0.0, "imitation": {"method": "closed_form"}}
-            print(f"{domain} {task}: predicted states: {ret.mean:.0f} of {reference.mean:.0f} "
+            row["methods"][name] = {"return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
+                                    "distinct_states": int(len(states)), "request_s": 0.0,
+                                    "imitation": {"method": "closed_form"}}
+            print(f"{domain} {task}: {name}: {ret.mean:.0f} of {reference.mean:.0f} "
                   f"({ret.mean / reference.mean:.2f})", flush=True)
+
+        if args.predicted:  # the state encoder's predictions imitated as they are, not snapped to the grounding set
+            imitated("state-cnn predicted states (not snapped), closed_form",
+                     rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames))))
         if args.oracle:  # the clip's true states imitated: what a perfect projection would give
-            ret = Policy(rz.model, rz.model.imitation_inference(clip.states)).rollout(
-                task=task, episodes=args.episodes, seed=args.seed)
-            row["methods"]["true states, closed_form (oracle projection)"] = {
-                "return": ret.mean, "std": ret.std, "fraction": ret.mean / reference.mean,
-                "distinct_states": int(len(clip.states)), "request_s": 0.0, "imitation": {"method": "closed_form"}}
+            imitated("true states, closed_form (oracle projection)", clip.states)
         row["minutes"] = (time.perf_counter() - t0) / 60
         rows[task] = row
     return {"tasks": rows, "command": f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes "

@@ -137,26 +137,8 @@ class RLZero:
         inference = model_dir / INFERENCE_FILE
         if mirror is not None and encoder != "pose":
             raise ValueError("mirror applies to the pose encoder only (a person's video)")
-        if encoder == "pose" and index_dataset is None:
-            if domain != "stickman":
-                raise ArtefactError(f"the pose encoder matches a person's keypoints with the stickman's; {domain} "
-                                    "has no keypoints of a human body (use --domain stickman)")
-            try:
-                projector = PoseIndex.load(domain, mirror=mirror)
-            except GroundingError as exc:
-                raise ArtefactError(str(exc)) from exc
-            states = InferenceData.load(inference, domain).states if inference.exists() else projector.grounding.states
-            return cls(model, projector, states)
-        if encoder == ENCODER_NAME:
-            if index_dataset is not None:
-                raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
-                                    f"dataset; name a frame encoder (pixels, efficientnet-lite0) for {index_dataset}")
-            try:
-                projector = StateIndex.load(domain, snap=snap)
-            except (GroundingError, EncoderError) as exc:
-                if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
-                    raise ArtefactError(missing_grounding_message(domain)) from exc
-                raise ArtefactError(str(exc)) from exc
+        if encoder == ENCODER_NAME or (encoder == "pose" and index_dataset is None):  # the grounding set
+            projector = cls._grounding_projector(domain, encoder, index_dataset, mirror, snap)
             states = InferenceData.load(inference, domain).states if inference.exists() else projector.grounding.states
             return cls(model, projector, states)
         root = Path(index_dataset) if index_dataset else index_dir(domain)
@@ -170,6 +152,28 @@ class RLZero:
         index = ProjectionIndex.load(ds, encoder, k=k, kind=kind)
         states = InferenceData.load(inference, domain).states if inference.exists() else ds.load(keys=("state",))["state"]
         return cls(model, FrameIndexProjector(index), states)
+
+    @staticmethod
+    def _grounding_projector(domain: str, encoder: str, index_dataset: str | Path | None, mirror: bool | None,
+                             snap: bool) -> StateIndex | PoseIndex:
+        """The projector onto the committed grounding set: by pose (a person's video) or the state encoder."""
+        if encoder == "pose":
+            if domain != "stickman":
+                raise ArtefactError(f"the pose encoder matches a person's keypoints with the stickman's; {domain} "
+                                    "has no keypoints of a human body (use --domain stickman)")
+            try:
+                return PoseIndex.load(domain, mirror=mirror)
+            except GroundingError as exc:
+                raise ArtefactError(str(exc)) from exc
+        if index_dataset is not None:
+            raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
+                                f"dataset; name a frame encoder (pixels, efficientnet-lite0) for {index_dataset}")
+        try:
+            return StateIndex.load(domain, snap=snap)
+        except (GroundingError, EncoderError) as exc:
+            if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
+                raise ArtefactError(missing_grounding_message(domain)) from exc
+            raise ArtefactError(str(exc)) from exc
 
     def from_video(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD,
                    with_frames: bool = True) -> Result:

@@ -55,8 +55,8 @@ def init_ray(address: str | None, workers: int):
     return ray
 
 
-def DEAD_WORKER(ray) -> tuple[type[BaseException], ...]:  # noqa: N802 - read as an exception tuple
-    """The errors Ray raises for a call whose worker died."""
+def dead_worker_errors(ray) -> tuple[type[BaseException], ...]:
+    """The errors Ray raises for a call whose worker died (their names vary across Ray versions)."""
     return tuple(getattr(ray.exceptions, name) for name in ("RayActorError", "ActorUnavailableError", "ActorDiedError")
                  if hasattr(ray.exceptions, name))
 
@@ -159,7 +159,7 @@ def collect_ray(domain: str, explorer: str, steps: int, out: str | Path, *, seed
         index, w = pending.pop(ready[0])
         try:
             buf = ray.get(ready[0])
-        except DEAD_WORKER(ray):
+        except dead_worker_errors(ray):
             retried += 1  # the worker died (and is being restarted): ask it for the same episode again
             pending[actors[w].episode.remote(index)] = (index, w)
             continue
@@ -181,24 +181,19 @@ def collect_ray(domain: str, explorer: str, steps: int, out: str | Path, *, seed
 def render_ray(root: str | Path, *, workers: int = 2, address: str | None = None, max_steps: int | None = None,
                progress: bool = True) -> Dataset:
     """:func:`rlzero.data.render.render_dataset` with one Ray task per episode."""
-    from .render import _render_episode
+    from .render import _render_episode, commit_frames, render_plan
 
     ds = Dataset.open(root)
-    length = ds.manifest.episode_length
-    last = ds.num_episodes if max_steps is None else min(ds.num_episodes, -(-max_steps // length))
-    todo = [e for e in range(last) if str(e) not in ds.manifest.frame_checksums]
-    ds.ensure_frame_array()
+    todo, bar = render_plan(ds, max_steps, progress, " on Ray")
     ray = init_ray(address, workers)
     task = ray.remote(num_cpus=1, max_retries=RESTARTS)(_render_episode)
-    bar = tqdm(total=last * length, initial=(last - len(todo)) * length, disable=not progress, unit="frame",
-               desc=f"render {ds.domain} on Ray")
-    pending = [task.remote((str(ds.root), e)) for e in todo]
-    while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
-        episode, crc = ray.get(ready[0])
-        ds.manifest.frame_checksums[str(episode)] = crc
-        ds.commit()
-        bar.update(length)
+
+    def finished(pending: list):
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(ready[0])
+
+    commit_frames(ds, finished([task.remote((str(ds.root), e)) for e in todo]), bar)
     bar.close()
     return ds
 

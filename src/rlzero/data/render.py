@@ -44,24 +44,32 @@ def render_dataset(root: str | Path, *, workers: int = 2, max_steps: int | None 
     ds = Dataset.open(root)
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    todo, bar = render_plan(ds, max_steps, progress)
+    jobs = [(str(ds.root), e) for e in todo]
+    if workers == 1:
+        results = map(_render_episode, jobs)
+        commit_frames(ds, results, bar)
+    else:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            commit_frames(ds, pool.imap_unordered(_render_episode, jobs), bar)
+    bar.close()
+    return ds
+
+
+def render_plan(ds: Dataset, max_steps: int | None, progress: bool, where: str = "") -> tuple[list[int], tqdm]:
+    """The episodes still to render (those covering the first ``max_steps`` steps, or all), the frame
+    array made ready for them, and a progress bar that counts the rendered ones as done."""
     length = ds.manifest.episode_length
     last = ds.num_episodes if max_steps is None else min(ds.num_episodes, -(-max_steps // length))
     todo = [e for e in range(last) if str(e) not in ds.manifest.frame_checksums]
     ds.ensure_frame_array()
     bar = tqdm(total=last * length, initial=(last - len(todo)) * length, disable=not progress, unit="frame",
-               desc=f"render {ds.domain}")
-    jobs = [(str(ds.root), e) for e in todo]
-    if workers == 1:
-        results = map(_render_episode, jobs)
-        _commit_all(ds, results, bar)
-    else:
-        with mp.get_context("spawn").Pool(workers) as pool:
-            _commit_all(ds, pool.imap_unordered(_render_episode, jobs), bar)
-    bar.close()
-    return ds
+               desc=f"render {ds.domain}{where}")
+    return todo, bar
 
 
-def _commit_all(ds: Dataset, results, bar: tqdm) -> None:
+def commit_frames(ds: Dataset, results, bar: tqdm) -> None:
+    """Record each rendered ``(episode, checksum)`` in the manifest as it arrives."""
     for episode, crc in results:
         ds.manifest.frame_checksums[str(episode)] = crc
         ds.commit()

@@ -64,6 +64,16 @@ def bone_directions(points: np.ndarray) -> np.ndarray:
     return (d.reshape(len(points), -1) / np.sqrt(len(BONES))).astype(np.float32)
 
 
+def confident_tracks(points: np.ndarray, confidence: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The keypoint tracks with the frames below ``CONFIDENT`` filled in and smoothed
+    (:func:`fill_and_smooth`), and which frames were confident; an error when none is."""
+    valid = np.asarray(confidence) >= CONFIDENT
+    if not valid.any():
+        raise EncoderError(f"MediaPipe found no person in any of the {len(points)} frames (none with mean "
+                           f"keypoint visibility >= {CONFIDENT})")
+    return fill_and_smooth(points, valid), valid
+
+
 def pose_features(points: np.ndarray, kind: str = "bones") -> np.ndarray:
     """Unit rows to compare poses by cosine: segment directions (``bones``) or torso-scaled positions."""
     if kind == "bones":
@@ -199,11 +209,8 @@ class PoseEncoder(Encoder):
 
     def encode_query(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Embeddings of the gap-filled, smoothed keypoints, and which frames had a confident detection."""
-        points, confidence = self.detect(frames)
-        valid = confidence >= CONFIDENT
-        if not valid.any():
-            raise EncoderError(f"MediaPipe found no person in any of the {len(points)} frames")
-        return l2_normalize(normalize_keypoints(fill_and_smooth(points, valid))), valid
+        tracks, valid = confident_tracks(*self.detect(frames))
+        return l2_normalize(normalize_keypoints(tracks)), valid
 
     def encode_images(self, frames: np.ndarray) -> np.ndarray:
         return self.encode_query(frames)[0]

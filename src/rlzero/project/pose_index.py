@@ -20,16 +20,17 @@ import numpy as np
 
 from ..artifacts import grounding_dir
 from ..data.render import render_physics
-from ..encoders.pose import CONFIDENT, PoseEncoder, fill_and_smooth, pose_features, stickman_keypoints
+from ..encoders.pose import PoseEncoder, confident_tracks, pose_features, stickman_keypoints
 from .grounding import GroundingSet
 from .projection import Projection
+from .state_index import GroundingProjector
 from .video import resize_frames, same_size, to_rgb_frames
 
 FEATURES = "points"  # how poses are compared (rlzero.encoders.pose.pose_features)
 NEIGHBOURS = 8  # kept per frame, as the state index keeps them, for the behaviours they suggest
 
 
-class PoseIndex:
+class PoseIndex(GroundingProjector):
     """The stickman's grounding set, searched by the keypoints of its states."""
 
     name = "pose"
@@ -78,13 +79,7 @@ class PoseIndex:
                           with_frames: bool = True) -> Projection:
         """(T, 15, 2) keypoints (any units, y up) with a confidence per frame -> the nearest grounding states.
         Motion-capture keypoints enter here directly, with confidence 1."""
-        valid = np.asarray(confidence) >= CONFIDENT
-        if not valid.any():
-            from ..encoders import EncoderError
-
-            raise EncoderError(f"MediaPipe found no person in any of the {len(points)} frames (none with mean "
-                               f"keypoint visibility >= {CONFIDENT})")
-        points = fill_and_smooth(points, valid)
+        points, valid = confident_tracks(points, confidence)
         best = None
         for mirror in ((False, True) if self.mirror is None else (self.mirror,)):
             query = points * ((-1, 1) if mirror else (1, 1))
@@ -112,10 +107,3 @@ class PoseIndex:
         """Standardised states: the space :mod:`rlzero.imitate.search` compares rollouts in."""
         mean, std = self._state_stats
         return ((np.asarray(states, np.float32) - mean) / std).astype(np.float32)
-
-    def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
-        rows = projection.neighbours if projection.neighbours is not None else projection.indices
-        return self.grounding.behaviours(rows, n)
-
-    def frames(self, rows: np.ndarray) -> np.ndarray:
-        return render_physics(self.domain, self.grounding.physics(rows))

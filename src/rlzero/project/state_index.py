@@ -34,7 +34,25 @@ ENCODER_NAME = "state-cnn"
 NEIGHBOURS = 8  # kept per frame: where the projection landed, for the behaviours it suggests
 
 
-class StateIndex:
+class GroundingProjector:
+    """What every projector onto a grounding set shares: the behaviours its rows were reached by, as
+    :mod:`rlzero.imitate.search`'s candidates, and pictures of its rows."""
+
+    grounding: GroundingSet
+    domain: str
+
+    def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
+        """z's of the rollout stretches the projection's neighbours fall in most often."""
+        rows = projection.neighbours if projection.neighbours is not None else projection.indices
+        return self.grounding.behaviours(rows, n)
+
+    def frames(self, rows: np.ndarray) -> np.ndarray:
+        """64x64 frames of grounding rows, rendered from their joint positions."""
+        return render_physics(self.domain, self.grounding.physics(rows))
+
+
+
+class StateIndex(GroundingProjector):
     """The grounding set of one domain, searched with its state encoder's predictions."""
 
     name = ENCODER_NAME
@@ -100,12 +118,3 @@ class StateIndex:
     def embed(self, states: np.ndarray) -> np.ndarray:
         """States in the space the index searches (what :mod:`rlzero.imitate.search` compares in)."""
         return self.encoder.encode_states(states)
-
-    def candidates(self, projection: Projection, n: int = 4) -> dict[str, np.ndarray]:
-        """z's of the rollout stretches the projection's neighbours fall in most often."""
-        rows = projection.neighbours if projection.neighbours is not None else projection.indices
-        return self.grounding.behaviours(rows, n)
-
-    def frames(self, rows: np.ndarray) -> np.ndarray:
-        """64x64 frames of grounding rows, rendered from their joint positions."""
-        return render_physics(self.domain, self.grounding.physics(rows))
