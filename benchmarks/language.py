@@ -7,12 +7,13 @@ contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked 
 docs/results.md) and ``heldout2`` (30, written after that and before any later change was measured).
 No held-out prompt is contained word for word in any caption (checked at start).
 
-Routes: ``behaviours`` (the z whose own rollouts from two resets are captioned nearest the prompt,
+Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
 replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
 ``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
 ``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
 the text bridge to the video model, its imagined clip projected and imitated; walker only, the one domain
-with a video model) and ``random`` (a random z, the bar).
+with a video model) and ``random`` (the bar: the success rate of ``--random-draws`` random z's per
+prompt, each from its own seeded reset; one draw made the bar a coin toss per prompt).
 
 Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
 kneeling, "Dance" as lively joints while upright; they count, but read their strips.
@@ -37,7 +38,7 @@ from _results import with_kept_domains
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
 from rlzero.files import atomic_path, atomic_write_text
-from rlzero.imitate import Policy
+from rlzero.evaluate.rollout import rollout
 from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
@@ -251,34 +252,38 @@ def check_heldout_wording(rz: RLZero, items: list[Prompt]) -> None:
             raise SystemExit(f"held-out prompt {p.text!r} appears word for word in a {p.domain} caption")
 
 
-def policy_for(rz: RLZero, p: Prompt, route: str, seed: int) -> tuple[np.ndarray, dict, float]:
+def policy_for(rz: RLZero, p: Prompt, route: str, seed: int, draws: int) -> tuple[np.ndarray, dict, float]:
+    """The z's a route gives the prompt: one, or ``draws`` of them for the random bar."""
     start = time.perf_counter()
     if route == "random":
-        z = rz.model.sample_z(1, torch.Generator().manual_seed(seed))[0]
+        z = rz.model.sample_z(draws, torch.Generator().manual_seed(seed))
         return z, {}, time.perf_counter() - start
     result = rz.from_prompt(p.text, route=route.removesuffix("-search"),
                             method="search" if route.endswith("-search") else "closed_form", with_frames=False)
-    return result.z, result.prompt, time.perf_counter() - start
+    return result.z[None], result.prompt, time.perf_counter() - start
 
 
-def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int) -> tuple[dict, np.ndarray | None]:
+def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
+             draws: int) -> tuple[dict, np.ndarray | None]:
     rz = RLZero.load(domain)
     check_heldout_wording(rz, items)
     rows, strips = [], []
     for i, p in enumerate(items):
         row = {"prompt": p.text, "split": p.split}
         for route in routes:
-            z, info, seconds = policy_for(rz, p, route, seed + i)
-            episode = Policy(rz.model, z).rollout(task=p.task, episodes=1, seed=seed)
-            clip = clip_of_physics(domain, episode.physics[0, 500:])
-            row[route] = {"success": bool(p.check(clip)), "seconds": round(seconds, 3),
-                          "return": round(float(episode.returns[0]), 1) if p.task else None,
+            z, info, seconds = policy_for(rz, p, route, seed + i, draws)
+            episode = rollout(domain, lambda s, z=z: rz.model.act(s, z), task=p.task, episodes=len(z), seed=seed)
+            clips = [clip_of_physics(domain, physics[500:]) for physics in episode.physics]
+            clip = clips[0]
+            row[route] = {"success": float(np.mean([p.check(c) for c in clips])), "episodes": len(clips),
+                          "seconds": round(seconds, 3),
+                          "return": round(float(episode.returns.mean()), 1) if p.task else None,
                           "features": {k: round(v, 3) for k, v in vars(clip).items()},
                           "nearest": info.get("nearest_captions", [[""]])[0][0]}
             if route == routes[0]:
                 steps = np.linspace(500, 1000, 8).round().astype(int)
                 strips.append(np.concatenate(list(render_physics(domain, episode.physics[0, steps])), axis=1))
-            print(f"{domain} {p.split:7s} {route:15s} {p.text!r}: {'ok' if row[route]['success'] else '--'} "
+            print(f"{domain} {p.split:7s} {route:15s} {p.text!r}: {outcome(row[route])} "
                   f"{row[route]['return'] or ''} ({row[route]['nearest']})", flush=True)
         rows.append(row)
     rates = {split: {r: float(np.mean([x[r]["success"] for x in rows if x["split"] == split]))
@@ -286,8 +291,15 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int) -> 
     return {"rows": rows, "success": rates, "seed": seed}, (np.concatenate(strips, axis=0) if strips else None)
 
 
+def outcome(cell: dict) -> str:
+    """"ok" or "-" for one episode; successes out of episodes for several (the random bar)."""
+    n = cell.get("episodes", 1)
+    return f"{round(cell['success'] * n)}/{n}" if n > 1 else ("ok" if cell["success"] else "-")
+
+
 def markdown(results: dict, command: str, name: str) -> str:
-    lines = ["# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt)", "",
+    lines = ["# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt and route; "
+             "the random bar: the mean over several random z's)", "",
              f"Command: `{command}`. Strips: `{name}_<domain>.png` (first route, one row per prompt in table "
              "order, frames at steps 500-1000).", ""]
     for domain, res in results.items():
@@ -300,7 +312,7 @@ def markdown(results: dict, command: str, name: str) -> str:
         lines += ["", "| prompt | split | " + " | ".join(routes) + " | nearest caption |",
                   "|---|---|" + "---|" * len(routes) + "---|"]
         for x in res["rows"]:
-            cells = [("ok" if x[r]["success"] else "-") + (f" ({x[r]['return']:.0f})" if x[r]["return"] is not None
+            cells = [outcome(x[r]) + (f" ({x[r]['return']:.0f})" if x[r]["return"] is not None
                                                             else "") for r in routes]
             lines.append(f"| {x['prompt']} | {x['split']} | " + " | ".join(cells) + f" | {x[routes[0]]['nearest']} |")
         lines.append("")
@@ -314,6 +326,8 @@ def main() -> None:
     p.add_argument("--routes", nargs="+", choices=ROUTES, default=[r for r in ROUTES if r != "imagine"],
                    help="imagine needs the domain's video model (walker's is committed): ask for it by name")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--random-draws", type=int, default=5,
+                   help="random z's per prompt for the random bar (one draw is a coin toss per prompt)")
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--name", default="language")
     args = p.parse_args()
@@ -322,7 +336,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     for d in args.domains:
         items = [x for x in prompts() if x.domain == d and x.split in args.splits]
-        fresh[d], strip = evaluate(d, items, args.routes, args.seed)
+        fresh[d], strip = evaluate(d, items, args.routes, args.seed, args.random_draws)
         if strip is not None:
             import imageio.v3 as iio
 
