@@ -33,12 +33,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
 from _results import with_kept_domains
+
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
-from rlzero.files import atomic_path, atomic_write_text
 from rlzero.evaluate.rollout import rollout
+from rlzero.files import atomic_path, atomic_write_text
 from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
@@ -298,10 +298,11 @@ def outcome(cell: dict) -> str:
 
 
 def markdown(results: dict, command: str, name: str) -> str:
-    lines = ["# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt and route; "
-             "the random bar: the mean over several random z's)", "",
-             f"Command: `{command}`. Strips: `{name}_<domain>.png` (first route, one row per prompt in table "
-             "order, frames at steps 500-1000).", ""]
+    title = ("# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt and route; "
+             "the random bar: the mean over several random z's)")
+    strips = (f"Command: `{command}`. Strips: `{name}_<domain>.png` (first route, one row per prompt in table "
+              "order, frames at steps 500-1000).")
+    lines = [title, "", strips, ""]
     for domain, res in results.items():
         routes = [r for r in ROUTES if r in res["rows"][0]]
         lines += [f"## {domain}", "", "| split | " + " | ".join(routes) + " |",
