@@ -66,8 +66,8 @@ def test_serve_with_no_domain_ready_says_what_to_make(no_artefacts):
 def test_prompt_imagined_without_a_video_model_says_what_to_do(tmp_path):
     """A real process: exit code 2 and the pipeline's own message, which names a command to run; no traceback."""
     with pytest.raises(ArtefactError) as raised:
-        RLZero.load("cheetah").from_prompt("do lunges", route="imagine")
-    r = subprocess.run([sys.executable, "-m", "rlzero.cli", "prompt", "do lunges", "--domain", "cheetah",
+        RLZero.load("quadruped").from_prompt("do lunges", route="imagine")
+    r = subprocess.run([sys.executable, "-m", "rlzero.cli", "prompt", "do lunges", "--domain", "quadruped",
                         "--route", "imagine", "--out", str(tmp_path / "o")], capture_output=True, text=True)
     assert (r.returncode, r.stdout, r.stderr) == (2, "", f"error: {raised.value}\n")
     assert "`rlzero " in r.stderr

@@ -122,7 +122,7 @@ def test_a_collapsed_projection_is_flagged_unless_the_clip_is_still():
     assert not projection_warnings(np.arange(32), moving, np.full(32, 0.1), low_similarity=None)
 
 
-def test_clear_errors(artefacts, tmp_path, monkeypatch):
+def test_clear_errors(artefacts, tmp_path):
     empty = {"RLZERO_ARTIFACTS": str(tmp_path)}
     r = _cli("imitate", str(artefacts / "clip.mp4"), "--domain", "walker", env=empty)
     assert r.returncode == 2 and "no trained FB model for walker" in r.stderr and "rlzero train" in r.stderr
@@ -135,16 +135,8 @@ def test_clear_errors(artefacts, tmp_path, monkeypatch):
     with pytest.raises(ArtefactError, match="rlzero publish-index"):
         RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
     rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
-    from rlzero.artifacts import REPO_ARTIFACTS
-
-    no_video_model = tmp_path / "no-video-model" / "cheetah"  # the committed cheetah folders, less its video model
-    no_video_model.mkdir(parents=True)
-    for part in (REPO_ARTIFACTS / "cheetah").iterdir():
-        if part.name != "imagine":
-            (no_video_model / part.name).symlink_to(part.resolve())
-    monkeypatch.setenv("RLZERO_ARTIFACTS", str(no_video_model.parent))
-    with pytest.raises(ArtefactError, match="no video model for cheetah.*rlzero train-imagine"):
-        RLZero.load("cheetah").from_prompt("do lunges", route="imagine")
+    with pytest.raises(ArtefactError, match="no video model for quadruped.*rlzero train-imagine"):
+        RLZero.load("quadruped").from_prompt("do lunges", route="imagine")
 
 
 def test_outputs_of_a_prompt_include_the_imagined_video(artefacts, tmp_path):
