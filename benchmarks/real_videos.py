@@ -129,7 +129,8 @@ def main() -> None:
         frames = load_video(path)[: int(round(args.seconds * fps))]
         load_s = time.perf_counter() - start
         start = time.perf_counter()
-        points, confidence = rz.projector.encoder.detect(same_size(to_rgb_frames(frames)))
+        rgb = same_size(to_rgb_frames(frames))
+        points, confidence = rz.projector.encoder.detect(rgb)
         detect_s = time.perf_counter() - start
         projection = rz.projector.project_keypoints(points, confidence, with_frames=False)
         track, _ = confident_tracks(points, confidence)
@@ -146,7 +147,7 @@ def main() -> None:
             if method == "random z":
                 policy = Policy(rz.model, rz.model.project_z(rng.normal(size=rz.model.cfg.z_dim)))
             elif method == "imagine, closed_form":
-                policy = imagining.from_video_prompt(same_size(to_rgb_frames(frames))).policy
+                policy = imagining.from_video_prompt(rgb).policy
             else:
                 policy, _ = rz.imitate(projection, method.split(", ")[1])
             episodes = policy.rollout(task="walk", episodes=args.episodes, seed=args.seed)
