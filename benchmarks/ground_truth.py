@@ -19,7 +19,8 @@ keeps such replays apart from the FB training data); ``--expert dataset`` from h
 reward-free data.
 
 * RLZero: ``RLZero.load(domain).from_video(frames)``, the product's default: the state encoder's
-  predictions over the grounding set, imitated in closed form (``rlzero``). Where a frame index is
+  predictions over the grounding set, imitated with the domain's default method (``rlzero``; the closed
+  form, or the kernel for the stickman, see :mod:`rlzero.imitate`). Where a frame index is
   committed, also the previous default: 8x8 pixels over it with the Theorem 1 discriminator
   (``rlzero_pixels``).
 * Reward inference: the same FB model given the task's true reward (z_r = E[r B]), the ceiling the
@@ -79,6 +80,7 @@ from rlzero.evaluate.experts import ExpertClip, find_expert_clip, policy_clip  #
 from rlzero.evaluate.rollout import rollout  # noqa: E402
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData  # noqa: E402
 from rlzero.files import atomic_write_text  # noqa: E402
+from rlzero.imitate import default_method  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 from rlzero.project import EmbeddingError, open_embeddings  # noqa: E402
 
@@ -87,15 +89,20 @@ from _results import with_kept_domains  # noqa: E402
 RESULTS = Path(__file__).parent / "results"
 GT_TASKS = {"walker": ("stand", "walk", "run"), "cheetah": ("run", "walk"), "quadruped": ("stand", "walk"),
             "stickman": ("stand", "walk")}
-# rlzero: the default path (state encoder over the grounding set, closed form); rlzero_pixels: the previous
-# default, 8x8 pixels over the committed frame index imitated with the Theorem 1 discriminator
+# rlzero: the default path (state encoder over the grounding set, the domain's default method); rlzero_pixels:
+# the previous default, 8x8 pixels over the committed frame index imitated with the Theorem 1 discriminator
 # (z = E_rho[nu B], nu = log rho_E / rho; a small classifier trained at request time)
-RLZERO = {"rlzero": ("state-cnn", "closed_form"), "rlzero_pixels": ("pixels", "discriminator")}
+RLZERO = {"rlzero": "state-cnn", "rlzero_pixels": "pixels"}
 REFERENCE = "reward_inference"
 BASELINES = ("td3", "iql", "smodice")
-LABELS = {"rlzero": "rlzero (default: state encoder, closed form)",
-          "rlzero_pixels": "rlzero (previous default: pixels frame index, discriminator)",
+LABELS = {"rlzero": "rlzero (default: state encoder, {method})",
+          "rlzero_pixels": "rlzero (previous default: pixels frame index, {method})",
           REFERENCE: "reward inference (sees the reward; the ceiling)"}
+
+
+def rlzero_method(domain: str, method: str) -> str:
+    """The imitation method of an RLZero row: the product's default for the state encoder."""
+    return default_method(domain, RLZERO[method]) if method == "rlzero" else "discriminator"
 METHODS = (*RLZERO, REFERENCE, *BASELINES)
 EVAL_SEED = 10_000  # rollouts of seed s start from env seeds EVAL_SEED + 100 s + i, shared by all methods
 EXPERT_SEED = 20_000  # --expert policy: task j's clip comes from the episode seeded EXPERT_SEED + j
@@ -192,7 +199,7 @@ REWARD_Z: dict[tuple[str, str], np.ndarray] = {}
 def pipeline(domain: str, method: str) -> RLZero:
     """RLZero as ``method`` projects, loaded once per process."""
     if (domain, method) not in LOADED:
-        LOADED[domain, method] = RLZero.load(domain, encoder=RLZERO[method][0])
+        LOADED[domain, method] = RLZero.load(domain, encoder=RLZERO[method])
     return LOADED[domain, method]
 
 
@@ -242,7 +249,7 @@ def run_domain(domain: str, tasks: list[str], args, cache: Cache, ray=None) -> d
         dm = DMReward.fit(projection.states, dm_states, seed=0)
         common = [clip.summary(), args.episodes, crc(projection.states.round(4).tolist()), source.manifest.checksums]
         fingerprints = {
-            **{m: crc([common, m, RLZERO[m], artefacts_crc]) for m in RLZERO},
+            **{m: crc([common, m, [RLZERO[m], rlzero_method(domain, m)], artefacts_crc]) for m in RLZERO},
             REFERENCE: crc([common, REFERENCE, artefacts_crc]),
             **{m: crc([common, m, dataclasses.asdict(configs[m]), emb.meta.spec, emb.meta.fingerprint])
                for m in BASELINES},
@@ -284,7 +291,7 @@ def run_cell(domain: str, task: str, method: str, seed: int, data, frames: np.nd
     torch.set_num_threads(1)
     t, c = time.perf_counter(), time.process_time()
     if method in RLZERO:  # the retrieved frames are for pictures only
-        result = pipeline(domain, method).from_video(frames, method=RLZERO[method][1], with_frames=False)
+        result = pipeline(domain, method).from_video(frames, method=rlzero_method(domain, method), with_frames=False)
         policy, before = result.policy.act, (0.0, 0.0)
         wall = result.timings["project_s"] + result.timings["imitate_s"]  # without reading the video
     elif method == REFERENCE:
@@ -350,7 +357,8 @@ def markdown(results: dict) -> str:
              "Windows start after the reset transient; every method gets the same clip; `mean reward` is the clip's "
              "per-step mean (x1000 = the return of holding it a whole episode). rlzero (default): "
              "`RLZero.load(domain).from_video(clip)`, the state encoder's predictions over the grounding set, "
-             "imitated in closed form; rlzero (previous default): 8x8 pixels over the committed frame index with the "
+             "imitated with the domain's default method (closed form; kernel for the stickman); rlzero (previous "
+             "default): 8x8 pixels over the committed frame index with the "
              "Theorem 1 discriminator, where a frame index is committed. Reward inference is the same FB model given "
              "the task's true reward: the ceiling, not a competitor; `fraction` is each row's return over its. "
              "TD3 = TD3+BC and IQL on frame-stack similarity rewards to the clip; SMODICE on the clip's projected "
@@ -387,7 +395,8 @@ def markdown(results: dict) -> str:
                   "P(RLZero >) return | p (DM return) | P(RLZero >) DM |", "|---|---|---|---|---|---|---|---|---|---|"]
         for task, t in d["tasks"].items():
             for method, e in t["summary"].items():
-                method = LABELS.get(method, method)
+                label = LABELS.get(method, method)
+                method = label.format(method=rlzero_method(domain, method).replace("_", " ")) if method in RLZERO else label
                 tests = [mwu_cells(e.get(f"mwu_{m}")) for m in ("returns", "dm_returns")]
                 lines.append(f"| {task} | {method} | {e['return_mean']:.1f} ± {e['return_std']:.1f} | "
                              f"{e['fraction']:.2f} | "

@@ -149,3 +149,10 @@ def test_search_picks_the_candidate_whose_rollout_the_target_is():
     assert found.name == "a" and found.scores["a"] < 1e-3 and found.scores["b"] > 100 * found.scores["a"]
     with pytest.raises(ValueError, match="at least one"):
         search_z(model, {}, target, lambda s: s, cfg)
+
+
+def test_frame_stacks_with_a_gap_reach_further_back():
+    frames = torch.arange(10.0).view(10, 1, 1, 1).expand(10, 3, 2, 2)
+    stacks = stack_frames(frames, 3, gap=4)
+    np.testing.assert_array_equal(stacks[[0, 5, 9], ::3, 0, 0].numpy(), [[0, 0, 0], [0, 1, 5], [1, 5, 9]])
+

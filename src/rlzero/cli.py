@@ -13,7 +13,7 @@ import typer  # noqa: E402
 
 from .cli_common import fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
-from .imitate import DEFAULT_METHOD, IMAGINED_METHOD  # noqa: E402
+from .imitate import IMAGINED_METHOD  # noqa: E402
 
 app = typer.Typer(
     help="Zero-shot policies from language or video: imagine -> project -> imitate on a Forward-Backward model.",
@@ -357,9 +357,11 @@ def imitate(
     domain: str = typer.Option(...),
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option(DEFAULT_METHOD, help="closed_form (the paper's; why it is the default: "
-                               "rlzero.imitate), discriminator (Theorem 1), search (candidate z's tried in "
-                               "short simulated rollouts) or tracking (a z per phase of the clip, in order)"),
+    method: str = typer.Option(None, help="default: the measured best for the domain and encoder (kernel for the "
+                               "stickman's state encoder, else closed_form; why: rlzero.imitate); closed_form "
+                               "(the paper's), discriminator (Theorem 1), kernel (reward inference on the clip's "
+                               "kernel density), search (candidate z's tried in short simulated rollouts) or "
+                               "tracking (a z per phase of the clip, in order)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
@@ -436,7 +438,7 @@ def _check_output_folder(out: Path) -> None:
         fail(f"--out {out}: cannot write in {parent}")
 
 
-def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str, model: Path | None,
+def _request(make, stage: str, *, domain: str, out: Path, task: str | None, method: str | None, model: Path | None,
              index_dataset: Path | None, encoder: str | None, seed: int, as_json: bool,
              mirror: bool | None = None) -> None:
     """What `imitate` and `prompt` share: checks, loading, ``make(rz) -> Result``, rollout and outputs,
@@ -454,7 +456,7 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
     _check_domain(domain)
     if task is not None and task not in get_domain(domain).spec.tasks:
         fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
-    if method not in METHODS:
+    if method is not None and method not in METHODS:
         fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     _check_output_folder(out)
     if mirror is not None and encoder != "pose":

@@ -40,7 +40,7 @@ from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
-from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, Policy, TrackingPolicy, infer_z, tracking_policy
+from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language.build import load_mapper
@@ -176,9 +176,10 @@ class RLZero:
                 raise ArtefactError(missing_grounding_message(domain)) from exc
             raise ArtefactError(str(exc)) from exc
 
-    def from_video(self, video: str | Path | np.ndarray, *, method: str = DEFAULT_METHOD,
+    def from_video(self, video: str | Path | np.ndarray, *, method: str | None = None,
                    with_frames: bool = True) -> Result:
-        """Project every frame of ``video`` (a path, or frames) onto the dataset and imitate the states.
+        """Project every frame of ``video`` (a path, or frames) onto the dataset and imitate the states
+        with ``method`` (by default the one measured best for this domain and projector, ``default_method``).
 
         The retrieved dataset frames (for the side-by-side picture) are read after the policy exists,
         timed apart as ``frames_s``: the policy needs states only, and each episode's frames are a 12 MB
@@ -197,7 +198,7 @@ class RLZero:
         if note := conversion_note(frames):
             projection.info["converted"] = note
         start = time.perf_counter()
-        policy, chosen = self.imitate(projection, method)
+        policy, chosen = self.imitate(projection, method or self.default_method)
         timings["imitate_s"] = time.perf_counter() - start
         if with_frames:
             start = time.perf_counter()
@@ -206,13 +207,18 @@ class RLZero:
         return Result(policy, projection, timings, projected_onto=self.projector.describe(),
                       imitation=chosen, low_similarity=self.projector.low_similarity)
 
+    @property
+    def default_method(self) -> str:
+        """How a video is imitated when no method is named (:func:`rlzero.imitate.default_method`)."""
+        return default_method(self.domain, getattr(self.projector, "name", ""))
+
     def imitate(self, projection: Projection, method: str) -> tuple[Policy, dict]:
         """A policy imitating the projected states, and what chose it (for ``search``: every candidate's score)."""
         if method == "tracking":
             return tracking_policy(self.model, projection.states, self.dataset_states), {"method": method}
         if method != "search":
-            return Policy(self.model, infer_z(self.model, projection.states, method, self.dataset_states)), \
-                {"method": method}
+            z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
+            return Policy(self.model, z), {"method": method}
         candidates = {"closed form": infer_z(self.model, projection.states, "closed_form")}
         candidates.update(self.projector.candidates(projection))
         rows, first, counts = np.unique(projection.indices, return_index=True, return_counts=True)

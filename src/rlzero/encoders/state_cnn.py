@@ -39,6 +39,7 @@ class StateCNNConfig:
     domain: str
     state_dim: int
     k: int = 3
+    gap: int = 1  # control steps between stacked frames: >1 shows slow image motion (a tracked body's floor)
     size: int = 64
     channels: tuple[int, ...] = (16, 32, 64, 64)
     hidden: int = 256
@@ -74,15 +75,15 @@ class StateCNN(nn.Module):
         return self.head(self.conv(x))
 
 
-def stack_indices(t: torch.Tensor, k: int) -> torch.Tensor:
-    """(N,) frame positions -> (N, k): the k positions ending at each, oldest first, clamped at 0 (the
-    first frame repeated where history is short)."""
-    return (t[:, None] + torch.arange(-(k - 1), 1)[None]).clamp(min=0)
+def stack_indices(t: torch.Tensor, k: int, gap: int = 1) -> torch.Tensor:
+    """(N,) frame positions -> (N, k): k positions ``gap`` apart ending at each, oldest first, clamped at 0
+    (the first frame repeated where history is short)."""
+    return (t[:, None] + gap * torch.arange(-(k - 1), 1)[None]).clamp(min=0)
 
 
-def stack_frames(frames: torch.Tensor, k: int) -> torch.Tensor:
-    """(T, 3, H, W) -> (T, 3k, H, W): the k frames ending at each t, oldest first, the first repeated."""
-    return frames[stack_indices(torch.arange(len(frames)), k)].flatten(1, 2)
+def stack_frames(frames: torch.Tensor, k: int, gap: int = 1) -> torch.Tensor:
+    """(T, 3, H, W) -> (T, 3k, H, W): the k frames ``gap`` apart ending at each t, oldest first."""
+    return frames[stack_indices(torch.arange(len(frames)), k, gap)].flatten(1, 2)
 
 
 class StateEncoder:
@@ -100,7 +101,7 @@ class StateEncoder:
 
     @property
     def spec(self) -> dict[str, Any]:
-        return {"encoder": self.name, "domain": self.cfg.domain, "k": self.cfg.k}
+        return {"encoder": self.name, "domain": self.cfg.domain, "k": self.cfg.k, "gap": self.cfg.gap}
 
     def encode_states(self, states: np.ndarray) -> np.ndarray:
         """States (N, state_dim) in the scaled space the index searches."""
@@ -113,7 +114,7 @@ class StateEncoder:
         if frames.shape[1:3] != (self.cfg.size, self.cfg.size):
             raise EncoderError(f"the state encoder reads {self.cfg.size}x{self.cfg.size} frames, got {frames.shape[1:3]}; "
                                "resize them with rlzero.project.video.resize_frames")
-        stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k)
+        stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k, self.cfg.gap)
         out = torch.cat([self.net(stacks[i : i + batch]) for i in range(0, len(stacks), batch)]).numpy()
         return out * np.asarray(self.cfg.state_std, np.float32) + self._mean
 

@@ -51,6 +51,7 @@ class TrainConfig:
     max_minutes: float = 25.0
     seed: int = 0
     mix: RenderMix = RenderMix()
+    stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
@@ -126,7 +127,8 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     idx = starts[:, None] + np.arange(cfg.segment_length)[None]
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
-    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], state_mean=mean.tolist(), state_std=std.tolist())
+    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, state_mean=mean.tolist(),
+                             state_std=std.tolist())
     net = StateCNN(net_cfg)
     held = np.isin(chosen, held_episodes)
     hold, train = np.flatnonzero(held), np.flatnonzero(~held)
@@ -139,11 +141,11 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
     log = []
     begin = time.perf_counter()
-    k = net_cfg.k
+    k, gap = net_cfg.k, net_cfg.gap
     for step in range(cfg.steps):
         seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
         t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
-        ts = stack_indices(t, k)
+        ts = stack_indices(t, k, gap)
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
         x = augment(x.flatten(1, 2), gen)
         loss = F.mse_loss(net(x), y[seg, t])
@@ -158,7 +160,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
         if (time.perf_counter() - begin) / 60 > cfg.max_minutes:
             break
     net.eval()
-    residual = held_out_residual(net, frames[hold], y[hold], k)
+    residual = held_out_residual(net, frames[hold], y[hold], k, gap)
     net_cfg.residual = residual.tolist()
     encoder = StateEncoder(net_cfg, net)
     encoder.training = {"config": asdict(cfg), "steps": step + 1,
@@ -174,9 +176,9 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
 
 
 @torch.inference_mode()
-def held_out_residual(net: StateCNN, frames: np.ndarray, targets: torch.Tensor, k: int) -> np.ndarray:
+def held_out_residual(net: StateCNN, frames: np.ndarray, targets: torch.Tensor, k: int, gap: int = 1) -> np.ndarray:
     """RMS error per state dimension (standardised units) over held-out segments, unaugmented."""
     errs = []
     for seg, y in zip(frames, targets):
-        errs.append((net(stack_frames(resize_batch(seg, seg.shape[1]), k)) - y).pow(2))
+        errs.append((net(stack_frames(resize_batch(seg, seg.shape[1]), k, gap)) - y).pow(2))
     return torch.cat(errs).mean(0).sqrt().numpy()

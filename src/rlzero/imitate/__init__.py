@@ -15,6 +15,13 @@ Per task the picture differs, which is why all four stay one argument away: trac
 (walker walk 1.12, cheetah walk 0.40 against the closed form's 0.92 and 0.17), the discriminator settled
 quadruped stand (0.92 against 0.54), neither held on every held-out clip.
 
+One projector earns more with another method: the stickman's state encoder with ``kernel``
+(:mod:`rlzero.imitate.kernel`), 0.94 of reward inference over stand and walk against the closed form's
+0.56 (stand 1.45 against 0.61; benchmarks/results/video_to_behaviour_kernel_b.md), while on the other
+three domains the kernel lost (walker 0.88 against 1.12, cheetah 0.09 against 0.10, quadruped 0.32
+against 0.97). The rule, fixed before that run (a diagnostic on the same clips had been seen): a domain
+takes the kernel where it leads by 0.05 on the development clips. ``default_method`` says which applies.
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -22,24 +29,39 @@ earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discri
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
+from .kernel import kernel_z
 from .tracking import WINDOW, Phases, tracking_schedule
 
-METHODS = ("closed_form", "discriminator", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
+#: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
+MEASURED_METHODS = {("stickman", "state-cnn"): "kernel"}
+
+
+def default_method(domain: str, projector: str) -> str:
+    """The method a video is imitated with when none is named: the measured best for this projector."""
+    return MEASURED_METHODS.get((domain, projector), DEFAULT_METHOD)
 
 
 def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
-            dataset_states: np.ndarray | None = None) -> np.ndarray:
-    """z that imitates ``states``; the discriminator needs samples of the dataset's states as rho."""
+            dataset_states: np.ndarray | None = None,
+            embed: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+    """z that imitates ``states``; the discriminator and the kernel need samples of the dataset's states as
+    rho, the kernel also the projector's comparison space ``embed``."""
     if method == "closed_form":
         return model.imitation_inference(states)
+    if method == "kernel":
+        if dataset_states is None or embed is None:
+            raise ValueError("the kernel method needs dataset_states (samples of rho) and embed (the projector's space)")
+        return kernel_z(model, states, dataset_states, embed)
     if method == "discriminator":
         if dataset_states is None:
             raise ValueError("the discriminator method needs dataset_states (samples of rho)")

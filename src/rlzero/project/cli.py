@@ -147,6 +147,7 @@ def ground(
     segments: int = typer.Option(400, help="rendered segments the state encoder trains on"),
     segment_length: int = typer.Option(50, help="steps per rendered segment"),
     steps: int = typer.Option(4000, help="state encoder updates"),
+    stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -162,13 +163,14 @@ def ground(
 
     if domain not in DOMAINS:
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
-    if min(episodes, z_every, stride, segments, segment_length, steps) < 1:
-        fail("--episodes, --z-every, --stride, --segments, --segment-length and --steps must be positive")
+    if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
+        fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
-                          train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed), stride=stride,
+                          train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
+                                            stack_gap=stack_gap), stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, ValueError, OSError) as exc:
         fail(str(exc))

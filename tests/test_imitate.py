@@ -1,0 +1,47 @@
+"""Imitation methods on a tiny FB model built here: the kernel reward and the per-domain default."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
+from rlzero.imitate.kernel import kernel_reward, kernel_z
+
+from test_grounding import tiny_model
+
+
+def test_kernel_reward_is_the_clips_mean_similarity():
+    clip = np.zeros((2, 4), np.float32)
+    clip[1, 0] = 2.0
+    data = np.array([[0, 0, 0, 0], [2, 0, 0, 0], [10, 0, 0, 0]], np.float32)
+    r = kernel_reward(clip, data, chunk=2)  # chunks smaller than the data give the same answer
+    expected = [(1 + np.exp(-0.5 * 4 / 4)) / 2] * 2 + [(np.exp(-0.5 * 100 / 4) + np.exp(-0.5 * 64 / 4)) / 2]
+    np.testing.assert_allclose(r, expected, rtol=1e-5)
+    with pytest.raises(ValueError, match="width"):
+        kernel_reward(clip, data[:, :3])
+    with pytest.raises(ValueError, match="at least one"):
+        kernel_reward(np.zeros((0, 4)), data)
+
+
+def test_kernel_z_is_reward_inference_on_the_kernel_and_prefers_the_clips_region():
+    model = tiny_model()
+    rng = np.random.default_rng(0)
+    data = rng.normal(size=(300, 24)).astype(np.float32)
+    clip = data[:5] + 0.01
+    z = kernel_z(model, clip, data, lambda s: s)
+    np.testing.assert_allclose(z, model.reward_inference(data, kernel_reward(clip, data)), rtol=1e-5)
+    assert np.isclose(np.linalg.norm(z), np.sqrt(model.cfg.z_dim), rtol=1e-4)
+    # the clip's own states earn more under the z's reward B(s)^T z than the data's average state
+    b = model.backward(data)
+    assert (b[:5] @ z).mean() > (b @ z).mean()
+    np.testing.assert_allclose(infer_z(model, clip, "kernel", data, lambda s: s), z, rtol=1e-6)
+    with pytest.raises(ValueError, match="embed"):
+        infer_z(model, clip, "kernel", data)
+
+
+def test_default_method_is_the_measured_one_per_domain_and_projector():
+    assert default_method("stickman", "state-cnn") == "kernel"
+    assert default_method("stickman", "pose") == DEFAULT_METHOD  # the pose path was not measured with it
+    assert default_method("walker", "state-cnn") == DEFAULT_METHOD == "closed_form"
+    assert "kernel" in METHODS
