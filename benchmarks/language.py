@@ -10,6 +10,7 @@ No held-out prompt is contained word for word in any caption (checked at start).
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
 replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
 ``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
+``captions-kernel`` (the same clips, reward inference on their kernel density, :mod:`rlzero.imitate.kernel`),
 ``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
 the text bridge to the video model, its imagined clip projected and imitated; walker only, the one domain
 with a video model) and ``random`` (the bar: the success rate of ``--random-draws`` random z's per
@@ -44,7 +45,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3")
-ROUTES = ("behaviours", "captions", "captions-search", "mapper", "imagine", "random")
+ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "mapper", "imagine", "random")
 Check = Callable[[Clip], bool]
 
 
@@ -258,8 +259,8 @@ def policy_for(rz: RLZero, p: Prompt, route: str, seed: int, draws: int) -> tupl
     if route == "random":
         z = rz.model.sample_z(draws, torch.Generator().manual_seed(seed))
         return z, {}, time.perf_counter() - start
-    result = rz.from_prompt(p.text, route=route.removesuffix("-search"),
-                            method="search" if route.endswith("-search") else "closed_form", with_frames=False)
+    base, _, method = route.partition("-")  # captions-search: the captions route imitated by search
+    result = rz.from_prompt(p.text, route=base, method=method or "closed_form", with_frames=False)
     return result.z[None], result.prompt, time.perf_counter() - start
 
 

@@ -8,7 +8,7 @@ CPU ("busy": two processes keep both cores of this machine saturated). Medians p
     python benchmarks/request_latency.py [--domains walker ...] [--repeats 5] [--hogs 2]
 
 The clip: the walker demo clip for walker; for the other domains 32 frames of a random-z rollout.
-Writes benchmarks/results/request_latency.{json,md}.
+Writes benchmarks/results/<--name>.{json,md} (request_latency by default).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
 from rlzero.evaluate.rollout import rollout
 from rlzero.files import atomic_write_text
-from rlzero.imitate import DEFAULT_METHOD, METHODS
+from rlzero.imitate import METHODS, default_method
 from rlzero.pipeline import RLZero
 from rlzero.project import load_video
 
@@ -92,18 +92,19 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
 
 def markdown(results: dict, args: argparse.Namespace) -> str:
     lines = ["# Request latency of the default path: idle and busy cores, side by side", "",
-             f"`python benchmarks/request_latency.py --domains {' '.join(results)} --repeats {args.repeats} "
-             f"--hogs {args.hogs}`: median of {args.repeats} warm `from_video` requests (no picture frames), "
+             f"`python benchmarks/request_latency.py --domains {' '.join(results)} --methods {' '.join(args.methods)} "
+             f"--repeats {args.repeats} --hogs {args.hogs} --name {args.name}`: median of {args.repeats} warm `from_video` requests (no picture frames), "
              f"torch on one thread; busy = {args.hogs} processes spinning on the CPU during the requests. "
-             f"Targets: <= {TARGETS['idle']:.0f} s idle, <= {TARGETS['busy']:.0f} s busy, default method "
-             f"**{DEFAULT_METHOD}**.", "",
+             f"Targets: <= {TARGETS['idle']:.0f} s idle, <= {TARGETS['busy']:.0f} s busy, for each domain's "
+             "default method (closed form; kernel for the stickman).", "",
              "| domain | frames | load cold / warm s | condition | method | project s | imitate s | **total s** | target |",
              "|---|---|---|---|---|---|---|---|---|"]
     for domain, r in results.items():
+        default = default_method(domain, "state-cnn")
         for condition, c in r["conditions"].items():
             for method in args.methods:
                 m = c[method]
-                target = ("met" if m["total"] <= TARGETS[condition] else "missed") if method == DEFAULT_METHOD else "-"
+                target = ("met" if m["total"] <= TARGETS[condition] else "missed") if method == default else "-"
                 lines.append(f"| {domain} | {r['frames']} | {r['load_cold_s']:.2f} / {r['load_warm_s']:.2f} | "
                              f"{condition} | {method} | {m['project']:.3f} | {m['imitate']:.3f} | "
                              f"**{m['total']:.3f}** | {target} |")
@@ -117,11 +118,12 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--hogs", type=int, default=2)
     p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--name", default="request_latency", help="result file stem")
     args = p.parse_args()
     results = {d: evaluate(d, args) for d in args.domains}
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(args.out / "request_latency.json", json.dumps({"results": results}, indent=1))
-    atomic_write_text(args.out / "request_latency.md", markdown(results, args))
+    atomic_write_text(args.out / f"{args.name}.json", json.dumps({"results": results}, indent=1))
+    atomic_write_text(args.out / f"{args.name}.md", markdown(results, args))
     print(markdown(results, args))
 
 

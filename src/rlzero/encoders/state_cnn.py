@@ -2,7 +2,9 @@
 
 Projection needs frames only on the query side: the CNN maps each query frame stack (the k frames ending
 at t, the first repeated where history is short, as in the paper) to the state it shows, and the index
-holds states. The stack is what carries velocity (walking and standing can share a pose).
+holds states. The stack is what carries velocity (walking and standing can share a pose); ``gap`` spaces
+its frames further apart where motion is slow in the image (the cheetah's encoder: 4 control steps, since
+its camera follows the body and the speed shows only as the floor sliding under it).
 
 Both sides meet in a *scaled state space*: each state dimension is standardised over the training states,
 then divided by the CNN's residual error on held-out frames. The squared distance there is the

@@ -17,10 +17,13 @@ quadruped stand (0.92 against 0.54), neither held on every held-out clip.
 
 One projector earns more with another method: the stickman's state encoder with ``kernel``
 (:mod:`rlzero.imitate.kernel`), 0.94 of reward inference over stand and walk against the closed form's
-0.56 (stand 1.45 against 0.61; benchmarks/results/video_to_behaviour_kernel_b.md), while on the other
-three domains the kernel lost (walker 0.88 against 1.12, cheetah 0.09 against 0.10, quadruped 0.32
+0.56 (stand 1.45 against 0.61; benchmarks/results/video_to_behaviour_kernel.md), while on the other
+three domains the kernel lost (walker 0.88 against 1.13, cheetah 0.00 against 0.43, quadruped 0.31
 against 0.97). The rule, fixed before that run (a diagnostic on the same clips had been seen): a domain
-takes the kernel where it leads by 0.05 on the development clips. ``default_method`` says which applies.
+takes the kernel where it leads by 0.05 on the development clips. Held out, the stickman's lead held
+(0.77 against 0.48; at dm_control's default quality 0.69 against 0.55), and its ground-truth stand clip
+earned 1.05 against 0.61. On a person's video (the pose projector) it lost, so the closed form stays
+there. ``default_method`` says which applies.
 
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
