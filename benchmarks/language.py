@@ -4,8 +4,9 @@ Each prompt carries a success check written before any run, a predicate on the r
 steps 500-1000 (:class:`rlzero.language.features.Clip`: torso height and orientation, speed, turns,
 contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked at while building);
 ``heldout`` (30, written with their checks before the first run; their first results were seen, see
-docs/results.md) and ``heldout2`` (30, written after that and before any later change was measured).
-No held-out prompt is contained word for word in any caption (checked at start).
+docs/results.md), ``heldout2`` (30, written after that and before any later change was measured),
+``heldout3`` (30) and ``dev2`` (15 stickman prompts written to decide one change, and spent on it).
+No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
 replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
@@ -44,7 +45,7 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "mapper", "imagine", "random")
 Check = Callable[[Clip], bool]
 
@@ -243,13 +244,31 @@ def prompts() -> list[Prompt]:
         P(q, "stand tall on four legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout3", "stand"),
         P(q, "fall onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout3"),
         P(q, "hold completely still", still(q), "heldout3"),
+        # a fresh decision set, written in session 17 before either stickman library was run on it: the
+        # two-reset library lost on the 8 dev prompts and rose on all three held-out sets, which cannot
+        # decide it; this set did, and is spent on that decision
+        P(s, "get upright and hold that", standing(s), "dev2", "stand"),
+        P(s, "lie face up on the mat", on_back, "dev2"),
+        P(s, "lie belly down", on_front, "dev2"),
+        P(s, "walk forward at an easy pace", walking(s), "dev2", "walk"),
+        P(s, "raise both hands to the ceiling", lambda x: x.hands_up >= 1.5, "dev2"),
+        P(s, "sit yourself down on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev2"),
+        P(s, "do a handstand", lambda x: x.up < -0.5 and x.height > 0.3, "dev2"),
+        P(s, "drop onto your knees", kneeling, "dev2"),
+        P(s, "walk in reverse", backwards(s), "dev2"),
+        P(s, "don't move a muscle", still(s), "dev2"),
+        P(s, "squat and stay down", squatting, "dev2"),
+        P(s, "step into a lunge", lunging, "dev2"),
+        P(s, "stand without moving for a while", standing(s), "dev2", "stand"),
+        P(s, "lie down flat on your back and relax", on_back, "dev2"),
+        P(s, "put your face on the floor and lie there", on_front, "dev2"),
     ]
 
 
 def check_heldout_wording(rz: RLZero, items: list[Prompt]) -> None:
     captions = [t.lower() for kind in ("grounding", "behaviours") for t in rz.library(kind).captions]
     for p in items:
-        if p.split.startswith("heldout") and any(p.text.lower() in t for t in captions):
+        if p.split != "dev" and any(p.text.lower() in t for t in captions):
             raise SystemExit(f"held-out prompt {p.text!r} appears word for word in a {p.domain} caption")
 
 

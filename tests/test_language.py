@@ -104,6 +104,22 @@ def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
     np.testing.assert_allclose(loaded.mean_b, library.mean_b)
 
 
+def test_a_behaviour_keeps_only_the_captions_every_reset_earns(text):
+    """z 2 stands from one reset and lies on its back from the other: 'stand' must not find it any more."""
+    model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
+                    "walker").eval()
+    states = np.random.default_rng(0).normal(size=(3, 11, 24)).astype(np.float32)
+    z = model.sample_z(3)
+    first = Behaviours(z, np.stack([np.repeat(p[None], 11, 0) for p in (STANDING, ON_BACK, STANDING)]), states)
+    second = Behaviours(z, np.stack([np.repeat(p[None], 11, 0) for p in (STANDING, ON_BACK, ON_BACK)]), states)
+    library = CaptionLibrary.from_behaviours("walker", first, model, text, BehaviourConfig(), also=[second])
+    assert library.match(text.encode(["get up and stand"])[0]).clips.tolist() == [0]
+    assert library.meta["resets"] == 2 and len(library.clip_captions[2]) < len(library.clip_captions[0])
+    with pytest.raises(ValueError, match="same z"):
+        CaptionLibrary.from_behaviours("walker", first, model, text, BehaviourConfig(),
+                                       also=[Behaviours(z[::-1].copy(), second.qpos, states)])
+
+
 def test_of_equally_matched_behaviours_the_typical_one_is_replayed(text):
     library, _, _ = _library(text)
     library.mean_b = np.array([[1.0, 0, 0, 0], [0.9, 0.1, 0, 0], [0, 0, 1.0, 0]], np.float32)  # clip 2: an outlier

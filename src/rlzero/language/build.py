@@ -31,7 +31,11 @@ MAPPER_HIDDEN = 256  # the paper's mapper has 512; a quarter of the weights (1 M
 
 
 def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
-          mapper_steps: int = 3000, seed: int = 0) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+          mapper_steps: int = 3000, seed: int = 0, resets: int = 1) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+    """``resets`` > 1 rolls every behaviour z out from that many resets (seeds ``seed``, ``seed`` + 1, ...) and
+    keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`)."""
+    if resets < 1:
+        raise ValueError(f"resets must be at least 1, got {resets}")
     grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
     meta = json.loads((Path(grounding_folder) / META_FILE).read_text())
     model = FBModel.load(model_dir, expected_domain=domain)
@@ -40,8 +44,9 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
     libraries = {"grounding": CaptionLibrary.build(grounding, model, encoder, meta["config"]["z_every"],
                                                    grounding_sha256=meta["sha256"])}
     cfg = BehaviourConfig(seed=seed)
-    behaviours = roll_out_behaviours(model, grounding.z[:BEHAVIOURS], Path(run) / f"reset-{seed}", cfg)
-    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, behaviours, model, encoder, cfg)
+    runs = [roll_out_behaviours(model, grounding.z[:BEHAVIOURS], Path(run) / f"reset-{seed + r}",
+                                BehaviourConfig(seed=seed + r)) for r in range(resets)]
+    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:])
     for kind, library in libraries.items():
         library.save(folder / kind)
     stats: dict[str, float] = {}

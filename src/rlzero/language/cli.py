@@ -16,6 +16,7 @@ def caption(
     publish: bool = typer.Option(False, help="write it to artifacts/<domain>/language instead"),
     mapper_steps: int = typer.Option(3000, help="updates of the caption -> z mapper (0: no mapper)"),
     seed: int = typer.Option(0),
+    resets: int = typer.Option(1, help="resets each behaviour z is rolled out from; a z keeps the captions all earn"),
 ) -> None:
     """Caption the grounding set's clips and z rollouts from resets, embed the captions offline, train the mapper."""
     import torch
@@ -29,13 +30,16 @@ def caption(
         fail("give --out or --publish, not both")
     if mapper_steps < 0:
         fail("--mapper-steps must be 0 or more")
+    if resets < 1:
+        fail("--resets must be at least 1")
     from .build import build
 
     torch.set_num_threads(1)
     folder = artifacts_root() / domain / "language" if publish else (out or Path("runs/language") / domain)
     try:
         libraries, stats = build(domain, folder, model_dir=bfm_dir(domain), grounding_folder=grounding_dir(domain),
-                                 run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed)
+                                 run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed,
+                                 resets=resets)
     except (RuntimeError, ValueError, OSError) as exc:
         fail(str(exc))
     for kind, library in libraries.items():

@@ -13,6 +13,7 @@ its grounding set by the latter's checksum, since it stores row numbers into it.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -121,10 +122,15 @@ class CaptionLibrary:
 
     @classmethod
     def _captioned(cls, domain: str, kind: str, clips: list[Clip], encoder: TextEncoder, mean_b: np.ndarray,
-                   source_z: np.ndarray, meta: dict, **where) -> CaptionLibrary:
-        """Caption ``clips``, embed the unique captions once, and assemble the library."""
+                   source_z: np.ndarray, meta: dict, agree: Sequence[list[Clip]] = (), **where) -> CaptionLibrary:
+        """Caption ``clips``, embed the unique captions once, and assemble the library. With ``agree`` (other
+        clips of the same behaviours), clip i keeps only the captions that every ``agree[j][i]`` earns too."""
         vocab: dict[str, int] = {}
-        ids = [[vocab.setdefault(t, len(vocab)) for t in describe.captions(domain, c)] for c in clips]
+        ids = []
+        for i, c in enumerate(clips):
+            held = [set(describe.captions(domain, other[i])) for other in agree]
+            ids.append([vocab.setdefault(t, len(vocab)) for t in describe.captions(domain, c)
+                        if all(t in h for h in held)])
         meta = {"format": FORMAT, "version": VERSION, "domain": domain, "kind": kind, "encoder": encoder.spec,
                 **meta, "captions": list(vocab)}
         return cls(domain, kind, list(vocab), encoder.encode(list(vocab)), [np.array(c, np.int32) for c in ids],
@@ -150,14 +156,25 @@ class CaptionLibrary:
 
     @classmethod
     def from_behaviours(cls, domain: str, behaviours: Behaviours, model: FBModel, encoder: TextEncoder,
-                        cfg: BehaviourConfig) -> CaptionLibrary:
-        """One clip per z: the kept second half of its rollout from a fresh reset, captioned."""
+                        cfg: BehaviourConfig, also: Sequence[Behaviours] = ()) -> CaptionLibrary:
+        """One clip per z: the kept second half of its rollout from a fresh reset, captioned.
+
+        ``also``: rollouts of the same z's from other resets. A z keeps only the captions that all of its
+        rollouts earn, so a prompt is matched with what the z does from any start, not from one: a
+        stickman z captioned "walk" from one reset lay on its back from the benchmark's."""
+        if any(not np.array_equal(other.z, behaviours.z) for other in also):
+            raise ValueError("rollouts from other resets must be of the same z's, in the same order")
         dt = control_dt(domain) * cfg.stride
         clips = [Clip.of(frames(domain, q), dt) for q in behaviours.qpos]
+        agree = [[Clip.of(frames(domain, q), dt) for q in other.qpos] for other in also]
         mean_b = model.backward(behaviours.states).mean(1)
         pick = np.linspace(0, behaviours.qpos.shape[1] - 1, SHOWN).round().astype(int)
         meta = {"behaviours": asdict(cfg), "source": "z rollouts from fresh resets, second halves captioned"}
-        return cls._captioned(domain, "behaviours", clips, encoder, mean_b, behaviours.z, meta,
+        if also:
+            meta["resets"] = 1 + len(also)
+            meta["source"] = (f"z rollouts from {1 + len(also)} fresh resets each, second halves captioned; a z keeps "
+                              "the captions all its rollouts earn")
+        return cls._captioned(domain, "behaviours", clips, encoder, mean_b, behaviours.z, meta, agree,
                               shown=behaviours.qpos[:, pick], shown_states=behaviours.states[:, pick])
 
     def save(self, folder: str | Path) -> Path:
