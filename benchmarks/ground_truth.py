@@ -396,7 +396,9 @@ def markdown(results: dict) -> str:
         for task, t in d["tasks"].items():
             for method, e in t["summary"].items():
                 label = LABELS.get(method, method)
-                method = label.format(method=rlzero_method(domain, method).replace("_", " ")) if method in RLZERO else label
+                if method in RLZERO:
+                    label = label.format(method=rlzero_method(domain, method).replace("_", " "))
+                method = label
                 tests = [mwu_cells(e.get(f"mwu_{m}")) for m in ("returns", "dm_returns")]
                 lines.append(f"| {task} | {method} | {e['return_mean']:.1f} ± {e['return_std']:.1f} | "
                              f"{e['fraction']:.2f} | "

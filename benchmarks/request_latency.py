@@ -93,7 +93,8 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
 def markdown(results: dict, args: argparse.Namespace) -> str:
     lines = ["# Request latency of the default path: idle and busy cores, side by side", "",
              f"`python benchmarks/request_latency.py --domains {' '.join(results)} --methods {' '.join(args.methods)} "
-             f"--repeats {args.repeats} --hogs {args.hogs} --name {args.name}`: median of {args.repeats} warm `from_video` requests (no picture frames), "
+             f"--repeats {args.repeats} --hogs {args.hogs} --name {args.name}`: median of {args.repeats} warm "
+             "`from_video` requests (no picture frames), "
              f"torch on one thread; busy = {args.hogs} processes spinning on the CPU during the requests. "
              f"Targets: <= {TARGETS['idle']:.0f} s idle, <= {TARGETS['busy']:.0f} s busy, for each domain's "
              "default method (closed form; kernel for the stickman).", "",

@@ -63,7 +63,8 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
         return model.imitation_inference(states)
     if method == "kernel":
         if dataset_states is None or embed is None:
-            raise ValueError("the kernel method needs dataset_states (samples of rho) and embed (the projector's space)")
+            raise ValueError("the kernel method needs dataset_states (samples of rho) and embed (the projector's "
+                             "comparison space)")
         return kernel_z(model, states, dataset_states, embed)
     if method == "discriminator":
         if dataset_states is None:

@@ -29,7 +29,8 @@ def kernel_reward(clip: np.ndarray, data: np.ndarray, chunk: int = 4096) -> np.n
     """(N,) mean Gaussian similarity of each ``data`` row to the ``clip`` rows, both already embedded."""
     clip_t = torch.as_tensor(np.asarray(clip, np.float32))
     if clip_t.ndim != 2 or len(clip_t) == 0:
-        raise ValueError(f"kernel imitation needs a clip of at least one embedded state, got shape {tuple(clip_t.shape)}")
+        raise ValueError(f"kernel imitation needs a clip of at least one embedded state, got shape "
+                         f"{tuple(clip_t.shape)}")
     data_t = torch.as_tensor(np.asarray(data, np.float32))
     if data_t.ndim != 2 or data_t.shape[1] != clip_t.shape[1]:
         raise ValueError(f"clip and data embeddings differ in width: {tuple(clip_t.shape)} vs {tuple(data_t.shape)}")

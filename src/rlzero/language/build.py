@@ -31,7 +31,8 @@ MAPPER_HIDDEN = 256  # the paper's mapper has 512; a quarter of the weights (1 M
 
 
 def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
-          mapper_steps: int = 3000, seed: int = 0, resets: int = 1) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+          mapper_steps: int = 3000, seed: int = 0,
+          resets: int = 1) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
     """``resets`` > 1 rolls every behaviour z out from that many resets (seeds ``seed``, ``seed`` + 1, ...) and
     keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`)."""
     if resets < 1:
