@@ -5,7 +5,8 @@ steps 500-1000 (:class:`rlzero.language.features.Clip`: torso height and orienta
 contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked at while building);
 ``heldout`` (30, written with their checks before the first run; their first results were seen, see
 docs/results.md), ``heldout2`` (30, written after that and before any later change was measured),
-``heldout3`` (30) and ``dev2`` (15 stickman prompts written to decide one change, and spent on it).
+``heldout3`` (30) and ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
+and spent on it).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -262,6 +263,22 @@ def prompts() -> list[Prompt]:
         P(s, "stand without moving for a while", standing(s), "dev2", "stand"),
         P(s, "lie down flat on your back and relax", on_back, "dev2"),
         P(s, "put your face on the floor and lie there", on_front, "dev2"),
+        # the same for the walker, written before its two-reset library was run on any prompt
+        P(w, "get upright and hold that", standing(w), "dev2", "stand"),
+        P(w, "lie face up on the mat", on_back, "dev2"),
+        P(w, "lie belly down", on_front, "dev2"),
+        P(w, "walk forward at an easy pace", walking(w), "dev2", "walk"),
+        P(w, "sink down onto your knees", kneeling, "dev2"),
+        P(w, "walk in reverse", backwards(w), "dev2"),
+        P(w, "don't move a muscle", still(w), "dev2"),
+        P(w, "squat and stay down", squatting, "dev2"),
+        P(w, "step into a lunge", lunging, "dev2"),
+        P(w, "stand without moving for a while", standing(w), "dev2", "stand"),
+        P(w, "lie down flat on your back and relax", on_back, "dev2"),
+        P(w, "put your face on the floor and lie there", on_front, "dev2"),
+        P(w, "tumble head over heels", flipping, "dev2"),
+        P(w, "hop in place", lambda x: x.airborne >= 0.15, "dev2"),
+        P(w, "open your legs into a wide stance", lambda x: x.feet_apart > 0.8, "dev2"),
     ]
 
 
