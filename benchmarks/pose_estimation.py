@@ -10,7 +10,11 @@ error: mean distance over the 15 keypoints, both sides centred on the mid-hip an
 (torso lengths), on the confident frames, the better of the two facings (the 2-D view cannot tell left
 from right on a side view).
 
-    python benchmarks/pose_estimation.py [--frames 48]
+With ``--every N``, also consecutive clips (``--clips`` rollouts of seeded random z's, 64 steps at the
+stickman's 40 Hz, the same rendering) read with MediaPipe on every frame and on every N-th frame, the frames
+between interpolated: what skipping frames costs in error, on every frame of the clip.
+
+    python benchmarks/pose_estimation.py [--frames 48] [--every 2 --clips 6]
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rlzero.artifacts import grounding_dir
+from rlzero.artifacts import bfm_dir, grounding_dir
 from rlzero.data.render import render_physics
 from rlzero.encoders.pose import CONFIDENT, PoseEncoder, normalize_keypoints, stickman_keypoints
 from rlzero.files import atomic_write_text
@@ -42,10 +46,41 @@ def keypoint_error(found: np.ndarray, truth: np.ndarray) -> np.ndarray:
     return np.minimum(direct, swapped)
 
 
+def skipping(args: argparse.Namespace) -> dict:
+    """Detection rate, median keypoint error and MediaPipe time over consecutive clips, per reading rate."""
+    import time
+
+    import torch
+
+    from rlzero.bfm import FBModel
+    from rlzero.evaluate.rollout import rollout
+
+    model = FBModel.load(bfm_dir("stickman"), expected_domain="stickman")
+    z = model.sample_z(args.clips, torch.Generator().manual_seed(0))
+    runs = rollout("stickman", lambda s: model.act(s, z), episodes=args.clips, seed=11, steps=364)
+    out = {}
+    for name, every in (("every frame", 1), (f"every {args.every}-th frame", args.every)):
+        oks, errs, seconds = [], [], []
+        for physics in runs.physics[:, 300:364]:
+            frames = render_physics("stickman", physics, args.size, False)
+            start = time.perf_counter()
+            points, confidence = PoseEncoder(every=every).detect(frames)
+            seconds.append(time.perf_counter() - start)
+            ok = confidence >= CONFIDENT
+            oks.append(ok)
+            errs.append(keypoint_error(points[ok], stickman_keypoints(physics)[ok]))
+        out[name] = {"detection_rate": float(np.concatenate(oks).mean()),
+                     "keypoint_error": float(np.median(np.concatenate(errs))), "seconds": float(np.median(seconds))}
+        print(name, out[name], flush=True)
+    return out
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--frames", type=int, default=48)
     p.add_argument("--size", type=int, default=256)
+    p.add_argument("--every", type=int, help="also compare MediaPipe on every n-th frame of consecutive clips")
+    p.add_argument("--clips", type=int, default=6)
     args = p.parse_args()
     grounding = GroundingSet.load(grounding_dir("stickman"))
     up = body_frames("stickman", grounding.qpos).up
@@ -64,7 +99,10 @@ def main() -> None:
             row[name] = {"detection_rate": float(ok.mean()), "keypoint_error": float(np.median(err))}
             print(posture, name, row[name], flush=True)
         result["postures"][posture] = row
-    result["command"] = f"python benchmarks/pose_estimation.py --frames {args.frames}"
+    if args.every:
+        result["skipping"] = skipping(args)
+    result["command"] = (f"python benchmarks/pose_estimation.py --frames {args.frames}"
+                         + (f" --every {args.every} --clips {args.clips}" if args.every else ""))
     atomic_write_text(RESULTS / "pose_estimation.json", json.dumps(result, indent=1))
     lines = ["# MediaPipe by posture: detection and keypoint error (the stickman's own renders, true keypoints)", "",
              f"`{result['command']}`: {args.size} px, dm_control's default quality. Error: median over confident "
@@ -76,6 +114,13 @@ def main() -> None:
         a, b = r["upright only"], r["turned retries"]
         lines.append(f"| {posture} | {r['frames']} | {a['detection_rate']:.0%} | {a['keypoint_error']:.2f} | "
                      f"{b['detection_rate']:.0%} | {b['keypoint_error']:.2f} |")
+    if args.every:
+        lines += ["", f"Consecutive clips ({args.clips} random-z rollouts, 64 steps at 40 Hz): MediaPipe on every "
+                  f"frame against every {args.every}-th frame, the frames between interpolated; error over every "
+                  "confident frame of the clip.", "",
+                  "| read | detected | median error | MediaPipe s per clip |", "|---|---|---|---|"]
+        for name, r in result["skipping"].items():
+            lines.append(f"| {name} | {r['detection_rate']:.0%} | {r['keypoint_error']:.3f} | {r['seconds']:.2f} |")
     atomic_write_text(RESULTS / "pose_estimation.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -46,10 +46,13 @@ def main() -> None:
     p.add_argument("--frames", type=int, default=64)
     p.add_argument("--size", type=int, default=256)
     p.add_argument("--video", type=Path, help="a real video's first frames instead of the rendered stickman")
+    p.add_argument("--detect-every", type=int, help="MediaPipe on every n-th frame (default: the encoder's)")
     args = p.parse_args()
     start = time.perf_counter()
     rz = RLZero.load("stickman", encoder="pose")
     cold = time.perf_counter() - start
+    if args.detect_every:
+        rz.projector.encoder.every = args.detect_every
     start = time.perf_counter()
     RLZero.load("stickman", encoder="pose")
     warm = time.perf_counter() - start
@@ -74,8 +77,10 @@ def main() -> None:
         for h in hogs:
             h.join()
     result["command"] = (f"python benchmarks/pose_latency.py --repeats {args.repeats} --hogs {args.hogs}"
-                         + (f" --video {args.video}" if args.video else ""))
-    stem = "pose_latency" + (f"_{args.video.stem}" if args.video else "")
+                         + (f" --video {args.video}" if args.video else "")
+                         + (f" --detect-every {args.detect_every}" if args.detect_every else ""))
+    stem = ("pose_latency" + (f"_{args.video.stem}" if args.video else "")
+            + (f"_every{args.detect_every}" if args.detect_every else ""))
     atomic_write_text(RESULTS / f"{stem}.json", json.dumps(result, indent=1))
     lines = ["# Pose path latency: a person's clip -> a stickman policy (MediaPipe included)", "",
              f"`{result['command']}`: {len(frames)} frames, {source}, median of {args.repeats} warm requests, "

@@ -112,10 +112,13 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--data", type=Path, default=Path("data/human"))
     p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--detect-every", type=int, help="MediaPipe on every n-th frame (default: the encoder's)")
     args = p.parse_args()
     import imageio.v3 as iio
 
     rz = RLZero.load("stickman", encoder="pose")
+    if args.detect_every:
+        rz.projector.encoder.every = args.detect_every
     imagining = RLZero.load("stickman")  # the video model's clip, projected by the default state encoder
     inference = InferenceData.load(bfm_dir("stickman") / INFERENCE_FILE)
     z_walk = rz.model.reward_inference(inference.states, inference.rewards["walk"])
@@ -170,7 +173,7 @@ def main() -> None:
             m.pop("first_episode")
     result = {"videos": rows, "summary": summary, "walk_reward_inference": walk_reference, "rate_hz": RATE,
               "command": f"python benchmarks/real_videos.py --episodes {args.episodes} --seconds {args.seconds:g} "
-                         f"--seed {args.seed}"}
+                         f"--seed {args.seed}" + (f" --detect-every {args.detect_every}" if args.detect_every else "")}
     write_results(args.out, "real_videos", result, markdown(result))
 
 

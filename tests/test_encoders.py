@@ -137,3 +137,20 @@ def test_mediapipe_finds_the_rendered_stickman_and_refuses_empty_frames():
     assert found.sum() >= 4
     with pytest.raises(EncoderError, match="no person"):
         enc.encode_query(np.zeros((2, 64, 64, 3), np.uint8))
+
+
+def test_mediapipe_on_every_second_frame_interpolates_the_frames_between():
+    env = make("stickman", seed=3)
+    env.reset()
+    frames = []
+    for _ in range(7):
+        env.step(np.zeros(10))
+        frames.append(env.render())
+    frames = np.stack(frames)
+    points, confidence = PoseEncoder(every=2).detect(frames)
+    read, read_confidence = PoseEncoder().detect(frames[::2])  # the frames it reads, as one video
+    np.testing.assert_allclose(points[::2], read, atol=1e-9)
+    np.testing.assert_allclose(points[1::2], (read[:-1] + read[1:]) / 2, atol=1e-9)  # halfway between
+    np.testing.assert_allclose(confidence[1::2], np.minimum(read_confidence[:-1], read_confidence[1:]))
+    with pytest.raises(ValueError, match="every"):
+        PoseEncoder(every=0)

@@ -34,6 +34,10 @@ _TOE_OFFSET = np.array([0.14, 0.0, -0.03])
 _MIN_SIDE = 256  # MediaPipe misses small bodies; 64x64 renders are upscaled to this side first
 CONFIDENT = 0.5  # mean keypoint visibility from which a frame's detection is used; others are filled in
 SMOOTHING = 3  # frames in the centred moving average over each keypoint's track
+# MediaPipe runs on every n-th frame, the keypoints between interpolated. Every 2nd halves its time (0.71 s
+# against 1.36 s a 64-frame clip) but raised the keypoint error on consecutive stickman clips from 0.218 to
+# 0.253 torso lengths (benchmarks/results/pose_estimation.md), past the 10% a rule allowed: every frame stays.
+DETECT_EVERY = 1
 
 
 def normalize_keypoints(points: np.ndarray) -> np.ndarray:
@@ -150,11 +154,14 @@ class PoseEncoder(Encoder):
     uses_physics = True
 
     def __init__(self, model_complexity: int = 1, min_detection_confidence: float = 0.5, mirror: bool = False,
-                 rotations: bool = True) -> None:
+                 rotations: bool = True, every: int = DETECT_EVERY) -> None:
+        if every < 1:
+            raise ValueError(f"every must be at least 1, got {every}")
         self.model_complexity = model_complexity
         self.min_detection_confidence = min_detection_confidence
         self.mirror = mirror
         self.rotations = rotations
+        self.every = every
 
     @property
     def dim(self) -> int:
@@ -171,6 +178,9 @@ class PoseEncoder(Encoder):
         Frames MediaPipe misses upright are tried again turned by a quarter, half and three-quarter turn
         (its detector is trained on upright people and misses bodies lying or upside down), and the
         keypoints turned back. Confidence is the mean visibility MediaPipe gives the 15 keypoints.
+        With ``every`` > 1 only every n-th frame is read, and the frames between take the keypoints
+        interpolated from their neighbours and the lower of their confidences (MediaPipe is ~25 ms a
+        frame, most of a request).
         """
         try:
             import mediapipe as mp
@@ -180,6 +190,16 @@ class PoseEncoder(Encoder):
                 f"its small dependencies; see the Makefile): {exc}"
             ) from exc
         frames = check_frames(frames)
+        if self.every > 1:
+            read = np.arange(0, len(frames), self.every)
+            points, confidence = PoseEncoder(self.model_complexity, self.min_detection_confidence, self.mirror,
+                                             self.rotations).detect(frames[read])
+            t = np.arange(len(frames))
+            flat = points.reshape(len(read), -1)
+            filled = np.stack([np.interp(t, read, flat[:, c]) for c in range(flat.shape[1])], axis=1)
+            nearest = np.minimum(confidence[np.clip(np.searchsorted(read, t, side="right") - 1, 0, len(read) - 1)],
+                                 confidence[np.clip(np.searchsorted(read, t, side="left"), 0, len(read) - 1)])
+            return filled.reshape(len(frames), *points.shape[1:]), nearest
         h, w = frames.shape[1:3]
         scale = max(1.0, _MIN_SIDE / min(h, w))
         if scale > 1:
