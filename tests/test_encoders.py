@@ -124,15 +124,20 @@ def test_stickman_keypoints_keep_left_and_right_apart():
         PoseEncoder().encode_physics("walker", np.stack(states))
 
 
-def test_mediapipe_finds_the_rendered_stickman_and_refuses_empty_frames():
+def _stickman_frames(n: int) -> np.ndarray:
+    """``n`` consecutive renders of the stickman falling from a seeded reset with no action."""
     env = make("stickman", seed=3)
     env.reset()
     frames = []
-    for _ in range(8):
+    for _ in range(n):
         env.step(np.zeros(10))
         frames.append(env.render())
+    return np.stack(frames)
+
+
+def test_mediapipe_finds_the_rendered_stickman_and_refuses_empty_frames():
     enc = PoseEncoder()
-    emb, found = enc.encode_query(np.stack(frames))
+    emb, found = enc.encode_query(_stickman_frames(8))
     _unit_rows(emb, 30)
     assert found.sum() >= 4
     with pytest.raises(EncoderError, match="no person"):
@@ -140,13 +145,7 @@ def test_mediapipe_finds_the_rendered_stickman_and_refuses_empty_frames():
 
 
 def test_mediapipe_on_every_second_frame_interpolates_the_frames_between():
-    env = make("stickman", seed=3)
-    env.reset()
-    frames = []
-    for _ in range(7):
-        env.step(np.zeros(10))
-        frames.append(env.render())
-    frames = np.stack(frames)
+    frames = _stickman_frames(7)
     points, confidence = PoseEncoder(every=2).detect(frames)
     read, read_confidence = PoseEncoder().detect(frames[::2])  # the frames it reads, as one video
     np.testing.assert_allclose(points[::2], read, atol=1e-9)
