@@ -14,9 +14,10 @@ replayed), ``captions`` (the nearest captioned grounding clips, imitated in clos
 ``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
 ``captions-kernel`` (the same clips, reward inference on their kernel density, :mod:`rlzero.imitate.kernel`),
 ``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
-the text bridge to the video model, its imagined clip projected and imitated; walker only, the one domain
-with a video model) and ``random`` (the bar: the success rate of ``--random-draws`` random z's per
-prompt, each from its own seeded reset; one draw made the bar a coin toss per prompt).
+the text bridge to the video model, its imagined clip projected and imitated; walker and stickman, the
+domains with a bridge; ``imagine-kernel`` imitates the clip with the kernel) and ``random`` (the bar: the
+success rate of ``--random-draws`` random z's per prompt, each from its own seeded reset; one draw made the
+bar a coin toss per prompt).
 
 Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
 kneeling, "Dance" as lively joints while upright; they count, but read their strips.
@@ -47,7 +48,8 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2")
-ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "mapper", "imagine", "random")
+ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "mapper", "imagine", "imagine-kernel",
+          "random")
 Check = Callable[[Clip], bool]
 
 
@@ -361,7 +363,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--domains", nargs="+", default=list(DOMAINS))
     p.add_argument("--splits", nargs="+", choices=SPLITS, default=list(SPLITS))
-    p.add_argument("--routes", nargs="+", choices=ROUTES, default=[r for r in ROUTES if r != "imagine"],
+    p.add_argument("--routes", nargs="+", choices=ROUTES, default=[r for r in ROUTES if not r.startswith("imagine")],
                    help="imagine needs the domain's video model (walker's is committed): ask for it by name")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--random-draws", type=int, default=5,
