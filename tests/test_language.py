@@ -165,5 +165,5 @@ def test_a_prompt_is_imagined_through_the_text_bridge_on_the_committed_walker():
     height = rz.projector.grounding.states[:, 14]  # walker: 14 orientation entries, then the torso height
     assert height[standing.projection.indices].mean() > height[lying.projection.indices].mean()
     with pytest.raises(Exception, match="no text bridge"):
-        load_bridge(REPO_ARTIFACTS / "cheetah" / "language", "cheetah")
+        load_bridge(REPO_ARTIFACTS / "quadruped" / "language", "quadruped")
     assert BRIDGE_DIR == "bridge"
