@@ -155,4 +155,3 @@ def test_frame_stacks_with_a_gap_reach_further_back():
     frames = torch.arange(10.0).view(10, 1, 1, 1).expand(10, 3, 2, 2)
     stacks = stack_frames(frames, 3, gap=4)
     np.testing.assert_array_equal(stacks[[0, 5, 9], ::3, 0, 0].numpy(), [[0, 0, 0], [0, 1, 5], [1, 5, 9]])
-

@@ -190,16 +190,21 @@ class PoseEncoder(Encoder):
                 f"its small dependencies; see the Makefile): {exc}"
             ) from exc
         frames = check_frames(frames)
-        if self.every > 1:
-            read = np.arange(0, len(frames), self.every)
-            points, confidence = PoseEncoder(self.model_complexity, self.min_detection_confidence, self.mirror,
-                                             self.rotations).detect(frames[read])
-            t = np.arange(len(frames))
-            flat = points.reshape(len(read), -1)
-            filled = np.stack([np.interp(t, read, flat[:, c]) for c in range(flat.shape[1])], axis=1)
-            nearest = np.minimum(confidence[np.clip(np.searchsorted(read, t, side="right") - 1, 0, len(read) - 1)],
-                                 confidence[np.clip(np.searchsorted(read, t, side="left"), 0, len(read) - 1)])
-            return filled.reshape(len(frames), *points.shape[1:]), nearest
+        if self.every == 1:
+            return self._read(mp, frames)
+        read = np.arange(0, len(frames), self.every)
+        points, confidence = self._read(mp, frames[read])
+        was_read = np.zeros(len(frames), bool)
+        was_read[read] = True
+        all_points = np.zeros((len(frames), *points.shape[1:]))
+        all_points[read] = points
+        t = np.arange(len(frames))
+        before = confidence[np.searchsorted(read, t, side="right") - 1]
+        after = confidence[np.minimum(np.searchsorted(read, t, side="left"), len(read) - 1)]
+        return fill_and_smooth(all_points, was_read, window=1), np.minimum(before, after)
+
+    def _read(self, mp: Any, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`detect` on every one of ``frames``: MediaPipe as a video, then turned retries."""
         h, w = frames.shape[1:3]
         scale = max(1.0, _MIN_SIDE / min(h, w))
         if scale > 1:
