@@ -40,7 +40,8 @@ from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
-from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
+from .imitate import (IMAGINED_METHOD, Policy, TrackingPolicy, default_method, follow_policy, gpi_policy,
+                      infer_z, tracking_policy)
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language.build import load_mapper
@@ -216,6 +217,13 @@ class RLZero:
         """A policy imitating the projected states, and what chose it (for ``search``: every candidate's score)."""
         if method == "tracking":
             return tracking_policy(self.model, projection.states, self.dataset_states), {"method": method}
+        if method == "follow":
+            return follow_policy(self.model, projection.states, projection.physics[0]), {"method": method}
+        if method == "gpi":
+            extra = {"kernel": infer_z(self.model, projection.states, "kernel", self.dataset_states,
+                                       self.projector.embed)}
+            policy, names = gpi_policy(self.model, projection.states, projection.indices, extra)
+            return policy, {"method": method, "candidates": names}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
