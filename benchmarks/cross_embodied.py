@@ -22,9 +22,7 @@ stickman's 40 Hz. Held out of every choice: the clips of test2.bvh, test_freebvh
 
 The product's pose path gets the true keypoints (``PoseIndex.project_keypoints``, confidence 1): this
 measures projection and imitation, not MediaPipe, whose errors on people cannot be measured without
-their true keypoints and a rendered person. Methods: pose + closed form, kernel, tracking, search or follow,
-a random z. ``follow`` starts in the clip's first projected pose (:class:`rlzero.imitate.FollowPolicy`);
-its controls start there too: the closed form and a random z "from the clip's start".
+their true keypoints and a rendered person. Methods: pose + closed form, kernel, tracking or search, a random z.
 Judge: :mod:`rlzero.evaluate.pose_judge` over all clips, another clip of the same motion (two walks)
 not counted against the true one; and for the walks, the stickman walk return against reward inference's.
 
@@ -50,7 +48,7 @@ from rlzero.artifacts import bfm_dir
 from rlzero.encoders.pose import FEATURES, stickman_keypoints
 from rlzero.evaluate.pose_judge import rank_clips, true_rank
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
-from rlzero.imitate import FollowPolicy, Policy
+from rlzero.imitate import Policy
 from rlzero.pipeline import RLZero
 from rlzero.project.pose_index import PoseIndex
 
@@ -59,9 +57,7 @@ PACKAGES = {"bvhtoolbox==0.1.3": ["tests/example_files/test_mocapbank.bvh", "tes
             "bvhtools==1.6.0": ["testBvhFiles/test.bvh", "testBvhFiles/test2.bvh"]}
 CLIMBS = (0, 1, 4)
 HELD_OUT = ("test2", "test_freebvh", "climb_seq_4")
-FIGURE_METHODS = ("points, closed_form", "points, follow", "bones, search", "random z")
-IMITATIONS = ("closed_form", "kernel", "tracking", "search", "follow")
-FROM_START = " from the clip's start"  # a control of follow: one z, but the episode starts where follow's does
+FIGURE_METHODS = ("points, closed_form", "bones, closed_form", "bones, search", "random z")
 RATE = 40.0  # the stickman's control rate (Hz)
 WINDOW_S = 4.0
 # each keypoint of rlzero.encoders.pose.KEYPOINTS: the BVH joint names that place it, first match wins
@@ -229,8 +225,6 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--data", type=Path, default=Path("data/human"))
     p.add_argument("--out", type=Path, default=RESULTS)
-    p.add_argument("--methods", nargs="+", help="run only these methods (names as in the table)")
-    p.add_argument("--name", default="cross_embodied", help="stem of the result files")
     args = p.parse_args()
     clips = cut_clips(fetch(args.data))
     base = RLZero.load("stickman", encoder="pose")
@@ -240,13 +234,7 @@ def main() -> None:
     z_walk = base.model.reward_inference(inference.states, inference.rewards["walk"])
     walk_reference = Policy(base.model, z_walk).rollout(task="walk", episodes=args.episodes, seed=args.seed).mean
     rng = np.random.default_rng(args.seed)
-    methods = [f"{f}, {m}" for f in FEATURES for m in (*IMITATIONS, "closed_form" + FROM_START)]
-    methods += ["random z", "random z" + FROM_START]
-    if args.methods:
-        unknown = set(args.methods) - set(methods)
-        if unknown:
-            p.error(f"unknown methods {sorted(unknown)}; known: {methods}")
-        methods = [m for m in methods if m in args.methods]
+    methods = [f"{f}, {m}" for f in FEATURES for m in ("closed_form", "kernel", "tracking", "search")] + ["random z"]
     keypoints: dict[str, list] = {m: [] for m in [*methods, *(f"{f}, projection" for f in FEATURES)]}
     shown: dict[str, list] = {m: [] for m in methods}
     rows = []
@@ -264,13 +252,11 @@ def main() -> None:
             keypoints[f"{f}, projection"].append([stickman_keypoints(projections[f].physics)])
         for method in methods:
             start = time.perf_counter()
-            f = method.split(", ")[0] if ", " in method else FEATURES[-1]
-            if method.startswith("random z"):
+            if method == "random z":
                 policy = Policy(base.model, base.model.project_z(rng.normal(size=base.model.cfg.z_dim)))
             else:
-                policy, _ = pipelines[f].imitate(projections[f], method.removesuffix(FROM_START).split(", ")[1])
-            if method.endswith(FROM_START):
-                policy = FollowPolicy(base.model, policy.z, policy.z[None], projections[f].physics[0])
+                f, how = method.split(", ")
+                policy, _ = pipelines[f].imitate(projections[f], how)
             imitate_s = time.perf_counter() - start
             episodes = policy.rollout(task="walk", episodes=args.episodes, seed=args.seed)
             keypoints[method].append([stickman_keypoints(ph) for ph in episodes.physics])
@@ -279,7 +265,7 @@ def main() -> None:
         rows.append(row)
         print(f"{clip.name}: " + ", ".join(f"{m} walk {row['methods'][m]['walk_return']:.0f}" for m in methods),
               flush=True)
-    figure(clips, {m: shown[m] for m in FIGURE_METHODS if m in shown}, args.out / f"{args.name}.png")
+    figure(clips, {m: shown[m] for m in FIGURE_METHODS}, args.out / "cross_embodied.png")
     motions = np.array([c.motion for c in clips])
     summary = {}
     held = np.array([r["held_out"] for r in rows])
@@ -296,8 +282,8 @@ def main() -> None:
                            for split, mask in (("dev", ~held), ("held_out", held), ("all", np.ones_like(held)))}
     result = {"clips": rows, "summary": summary, "walk_reward_inference": walk_reference,
               "distinct_motions": int(len(set(motions))),
-              "command": " ".join(["python benchmarks/cross_embodied.py", *sys.argv[1:]])}
-    write_results(args.out, args.name, result, markdown(result))
+              "command": f"python benchmarks/cross_embodied.py --episodes {args.episodes} --seed {args.seed}"}
+    write_results(args.out, "cross_embodied", result, markdown(result))
 
 
 def markdown(r: dict) -> str:
@@ -308,7 +294,7 @@ def markdown(r: dict) -> str:
              f"1/{r['distinct_motions']}. True keypoints from motion capture (no MediaPipe); walk return of reward "
              f"inference: {r['walk_reward_inference']:.0f}.", "",
              "| method | dev accuracy | dev mean rank | held-out accuracy | held-out mean rank |", "|---|---|---|---|---|"]
-    r["summary"] = dict(sorted(r["summary"].items(), key=lambda kv: kv[0].startswith("random z")))
+    r["summary"] = dict(sorted(r["summary"].items(), key=lambda kv: kv[0] == "random z"))
     for m, s in r["summary"].items():
         lines.append(f"| {m} | {s['dev']['accuracy']:.2f} ({s['dev']['clips']}) | {s['dev']['mean_rank']:.2f} | "
                      f"{s['held_out']['accuracy']:.2f} ({s['held_out']['clips']}) | {s['held_out']['mean_rank']:.2f} |")

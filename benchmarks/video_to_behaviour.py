@@ -50,7 +50,7 @@ FLOORS = {("walker", "stand"), ("walker", "walk"), ("quadruped", "stand"), ("qua
           ("stickman", "stand"), ("cheetah", "walk")}
 CONDITIONS = {"ours-64": (64, True), "default-64": (64, False), "default-128": (128, False),
               "default-256": (256, False), "ours-64-h264": (64, True), "default-256-h264": (256, False)}
-METHODS = ("closed_form", "discriminator", "gpi", "kernel", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "search", "tracking")
 
 
 def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:

@@ -105,6 +105,20 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
     assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
+def test_kernel_imitation_keeps_rho_between_requests(artefacts, monkeypatch):
+    from rlzero.imitate.kernel import kernel_z
+
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
+    rz = RLZero.load("walker")
+    first = rz.from_video(artefacts / "clip.mp4", method="kernel", with_frames=False)
+    sample = rz.kernel_sample()
+    second = rz.from_video(artefacts / "clip.mp4", method="kernel", with_frames=False)
+    assert rz.kernel_sample() is sample and len(sample.embedded) == len(rz.dataset_states)
+    np.testing.assert_allclose(second.z, first.z)
+    one_off = kernel_z(rz.model, first.projection.states, rz.dataset_states, rz.projector.embed)
+    np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)
+
+
 def test_a_collapsed_projection_is_flagged_unless_the_clip_is_still():
     from rlzero.pipeline import projection_warnings
 

@@ -1,5 +1,4 @@
-"""Tracking imitation (a z per phase of the clip, or per step from the clip's start) and the pose projection onto
-the stickman's states."""
+"""Tracking imitation (a z per phase of the clip) and the pose projection onto the stickman's states."""
 
 from __future__ import annotations
 
@@ -9,8 +8,7 @@ import torch
 
 from rlzero.bfm.model import z_from_weighted_b
 from rlzero.encoders.pose import PoseEncoder, fill_and_smooth, stickman_keypoints, unrotate
-from rlzero.envs import make
-from rlzero.imitate import FollowPolicy, TrackingPolicy, follow_policy, tracking_policy
+from rlzero.imitate import TrackingPolicy, tracking_policy
 from rlzero.imitate.tracking import Phases, tracking_schedule
 from rlzero.pipeline import projection_warnings
 from rlzero.project.grounding import GroundingConfig, GroundingSet, roll_out
@@ -50,28 +48,6 @@ def test_tracking_policy_acts_with_the_z_of_each_rows_phase():
     expected = np.stack([model.act(s, policy.schedule[j]) for s, j in zip(batch, [0, 5, 11])])
     np.testing.assert_allclose(policy.act(batch), expected, rtol=1e-5, atol=1e-6)
     assert policy.rollout(episodes=2, steps=5).returns.shape == (2,)
-
-
-def test_follow_starts_in_the_clips_pose_and_steps_through_its_schedule(monkeypatch):
-    model = tiny_model()
-    env = make("walker", seed=4)
-    env.reset()
-    for _ in range(30):
-        env.step(np.ones(env.spec.action_dim))
-    start, start_state = env.physics_state(), env.observe()
-    clip = np.random.default_rng(3).normal(size=(4, 24)).astype(np.float32)
-    policy = follow_policy(model, clip, start, window=2)
-    assert isinstance(policy, FollowPolicy) and policy.schedule.shape == (4, 8)
-    used = []
-    act = model.act
-    monkeypatch.setattr(model, "act", lambda s, z: used.append(np.array(z)) or act(s, z))
-    runs = policy.rollout(episodes=2, seed=9, steps=6)
-    np.testing.assert_allclose(runs.states[:, 0], np.stack([start_state] * 2), rtol=1e-6)
-    np.testing.assert_array_equal(runs.physics[0], runs.physics[1])  # the seeds' resets are overridden
-    np.testing.assert_array_equal(np.stack(used), policy.schedule[[0, 1, 2, 3, 3, 3]])
-    used.clear()
-    policy.rollout(steps=2)  # every rollout replays the clip from its first row
-    np.testing.assert_array_equal(np.stack(used), policy.schedule[[0, 1]])
 
 
 def test_keypoints_found_in_turned_frames_are_turned_back():

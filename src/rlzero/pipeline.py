@@ -40,8 +40,8 @@ from .files import atomic_write_text, save_tensors
 from .imagine import ImagineError
 from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
-from .imitate import (IMAGINED_METHOD, Policy, TrackingPolicy, default_method, follow_policy, gpi_policy,
-                      infer_z, tracking_policy)
+from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
+from .imitate.kernel import KernelSample
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language.build import load_mapper
@@ -108,6 +108,7 @@ class RLZero:
         self._text = TextEncoder()  # weights load on the first prompt
         self._mapper: LatentMapper | None = None
         self._bridge: LatentMapper | None = None
+        self._kernel: KernelSample | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -217,13 +218,9 @@ class RLZero:
         """A policy imitating the projected states, and what chose it (for ``search``: every candidate's score)."""
         if method == "tracking":
             return tracking_policy(self.model, projection.states, self.dataset_states), {"method": method}
-        if method == "follow":
-            return follow_policy(self.model, projection.states, projection.physics[0]), {"method": method}
-        if method == "gpi":
-            extra = {"kernel": infer_z(self.model, projection.states, "kernel", self.dataset_states,
-                                       self.projector.embed)}
-            policy, names = gpi_policy(self.model, projection.states, projection.indices, extra)
-            return policy, {"method": method, "candidates": names}
+        if method == "kernel":
+            z = self.kernel_sample().z(self.projector.embed(np.asarray(projection.states, np.float32)))
+            return Policy(self.model, z), {"method": method}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
@@ -235,6 +232,12 @@ class RLZero:
         found = search_z(self.model, candidates, projection.states, self.projector.embed)
         return Policy(self.model, found.z), {"method": method, "chosen": found.name,
                          "scores": {k: round(v, 3) for k, v in found.scores.items()}}
+
+    def kernel_sample(self) -> KernelSample:
+        """rho as the kernel method reads it, computed on the first kernel request and kept."""
+        if self._kernel is None:
+            self._kernel = KernelSample.of(self.model, self.dataset_states, self.projector.embed)
+        return self._kernel
 
     def imaginer(self) -> Imaginer:
         """The domain's video model and clip encoder, loaded on first use (video requests never need it)."""

@@ -101,16 +101,13 @@ class FBModel(nn.Module):
         return (action[0] if single else action).numpy()
 
     @torch.no_grad()
-    def q_values(self, state: ArrayLike, action: ArrayLike, z: ArrayLike,
-                 reward_z: ArrayLike | None = None) -> np.ndarray:
-        """F(s, a, z) . w per head, ``[heads, n]``: the successor-feature value of (s, a) under pi_z for the
-        reward B . w, w = ``reward_z`` (default: z itself, the reward pi_z was trained for)."""
+    def q_values(self, state: ArrayLike, action: ArrayLike, z: ArrayLike) -> np.ndarray:
+        """F(s, a, z) . z per head, ``[heads, n]``: the successor-feature value of (s, a) for reward B . z."""
         s = self._states(state).reshape(-1, self.cfg.obs_dim)
         a = as_tensor(action).reshape(-1, self.cfg.action_dim)
         zt = as_tensor(z).reshape(-1, self.cfg.z_dim).expand(s.shape[0], -1)
-        w = zt if reward_z is None else as_tensor(reward_z).reshape(-1, self.cfg.z_dim).expand(s.shape[0], -1)
         f = self.forward_map(self.obs_normalizer(s), a, zt)
-        return (f * w).sum(-1).numpy()
+        return (f * zt).sum(-1).numpy()
 
     def project_z(self, z: ArrayLike) -> np.ndarray:
         return project_z(as_tensor(z)).numpy()

@@ -39,17 +39,11 @@ def rollout(
     episodes: int = 10,
     seed: int = 0,
     steps: int | None = None,
-    start: np.ndarray | None = None,
 ) -> Rollouts:
-    """Returns of ``policy`` over ``episodes`` episodes of ``task`` (seeds ``seed, seed+1, ...``); with
-    ``start`` (a physics state), every episode begins there instead of at its seeded reset."""
+    """Returns of ``policy`` over ``episodes`` episodes of ``task`` (seeds ``seed, seed+1, ...``)."""
     envs = [make(domain, task=task, seed=seed + i) for i in range(episodes)]
     horizon = steps or envs[0].spec.episode_length
     state = np.stack([e.reset() for e in envs])
-    if start is not None:
-        for e in envs:
-            e.set_physics_state(start)
-        state = np.stack([e.observe() for e in envs])
     states = [state]
     physics = [np.stack([e.physics_state() for e in envs])]
     returns = np.zeros(episodes)

@@ -32,7 +32,6 @@ earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discri
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -40,11 +39,10 @@ import numpy as np
 
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
-from .gpi import GPIChooser, gpi_candidates
 from .kernel import kernel_z
 from .tracking import WINDOW, Phases, tracking_schedule
 
-METHODS = ("closed_form", "discriminator", "follow", "gpi", "kernel", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
@@ -74,9 +72,9 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
         from ..bfm.discriminator import discriminator_imitation_inference
 
         return discriminator_imitation_inference(model, states, dataset_states)
-    if method in ("tracking", "follow", "gpi"):
-        raise ValueError(f"the {method} method gives a schedule of z's, not one z; use {method}_policy(...) or "
-                         f"RLZero.from_video(..., method={method!r})")
+    if method == "tracking":
+        raise ValueError("the tracking method gives a schedule of z's, not one z; use tracking_policy(model, "
+                         "states, dataset_states) or RLZero.from_video(..., method='tracking')")
     if method == "search":
         raise ValueError("the search method picks among candidates a projection suggests; use "
                          "rlzero.pipeline.RLZero.from_video(..., method='search') or rlzero.imitate.search.search_z")
@@ -117,54 +115,6 @@ class TrackingPolicy(Policy):
 
     def act(self, state: np.ndarray) -> np.ndarray:
         return self.model.act(state, self.schedule[self.phases(state)])
-
-
-@dataclass
-class FollowPolicy(Policy):
-    """The clip replayed in time: every episode starts in ``start`` (the physics of the clip's first projected
-    state, as Meta Motivo's tracking starts in the motion's first frame) and step t acts with
-    ``schedule[min(t, T - 1)]``, so the body runs through the clip's phases at the clip's pace and then
-    holds its last window. ``z`` is the closed form of the whole clip, kept for what reports one z."""
-
-    schedule: np.ndarray | None = None  # (T, z_dim)
-    start: np.ndarray | None = None  # physics state
-
-    def rollout(self, *, task: str | None = None, episodes: int = 1, seed: int = 0,
-                steps: int | None = None) -> Rollouts:
-        if episodes < 1:
-            raise ValueError(f"episodes must be at least 1, got {episodes}")
-        clock = itertools.count()
-
-        def act(state: np.ndarray) -> np.ndarray:
-            return self.model.act(state, self.schedule[min(next(clock), len(self.schedule) - 1)])
-
-        return rollout(self.domain, act, task=task, episodes=episodes, seed=seed, steps=steps, start=self.start)
-
-
-def follow_policy(model: FBModel, states: np.ndarray, start: np.ndarray, window: int = WINDOW) -> FollowPolicy:
-    """A policy that replays ``states`` (a projected clip, one state per control step) from physics ``start``."""
-    return FollowPolicy(model, model.imitation_inference(states), tracking_schedule(model, states, window),
-                        np.asarray(start, dtype=np.float64))
-
-
-@dataclass
-class GPIPolicy(Policy):
-    """pi(s) = the action of the candidate z valued highest at s for the clip's reward (:mod:`rlzero.imitate.gpi`).
-    ``z`` is the closed form of the whole clip, kept for what reports one z."""
-
-    chooser: GPIChooser | None = None
-
-    def act(self, state: np.ndarray) -> np.ndarray:
-        return self.chooser.act_and_choose(state)[0]
-
-
-def gpi_policy(model: FBModel, states: np.ndarray, indices: np.ndarray | None = None,
-               extra: dict[str, np.ndarray] | None = None) -> tuple[GPIPolicy, list[str]]:
-    """GPI over the candidates :func:`rlzero.imitate.gpi.gpi_candidates` proposes for ``states``, and their names."""
-    candidates = gpi_candidates(model, states, indices, extra)
-    z = candidates["closed form"]
-    chooser = GPIChooser(model, np.stack(list(candidates.values())).astype(np.float32), z)
-    return GPIPolicy(model, z, chooser), list(candidates)
 
 
 def tracking_policy(model: FBModel, states: np.ndarray, dataset_states: np.ndarray,

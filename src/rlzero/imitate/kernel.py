@@ -12,17 +12,20 @@ projection's own similarity, so there is no bandwidth to tune), and z is reward 
 z = normalise(E_rho[r B]): the zero-shot z for the reward "be where the clip is", which weighs all the
 training states near the clip, as reward inference weighs all the states a task rewards.
 
-It needs the training sample and costs one pass of B over it (~20k states).
+It needs the training sample, embedded and passed through B once (:class:`KernelSample`); a request then
+costs one kernel over it (~20k states).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from ..bfm import FBModel
+from ..bfm.model import z_from_weighted_b
 
 
 def kernel_reward(clip: np.ndarray, data: np.ndarray, chunk: int = 4096) -> np.ndarray:
@@ -39,8 +42,27 @@ def kernel_reward(clip: np.ndarray, data: np.ndarray, chunk: int = 4096) -> np.n
     return torch.cat(parts).numpy()
 
 
+@dataclass
+class KernelSample:
+    """rho as the kernel reads it: the training sample's states in the projector's comparison space, and their
+    B. Both are fixed for one model and projector, so a pipeline keeps one and a request computes neither
+    (the two passes over ~20k states were about two thirds of a request's cost)."""
+
+    embedded: np.ndarray  # (N, D)
+    b: torch.Tensor  # (N, z_dim)
+
+    @classmethod
+    def of(cls, model: FBModel, dataset_states: np.ndarray, embed: Callable[[np.ndarray], np.ndarray]) -> KernelSample:
+        states = np.asarray(dataset_states, np.float32)
+        return cls(embed(states), torch.from_numpy(model.backward(states)))
+
+    def z(self, clip_embedded: np.ndarray) -> np.ndarray:
+        """Reward inference on the kernel density of the clip (already embedded) over the sample."""
+        reward = torch.from_numpy(kernel_reward(clip_embedded, self.embedded))
+        return z_from_weighted_b(self.b, reward).numpy()
+
+
 def kernel_z(model: FBModel, states: np.ndarray, dataset_states: np.ndarray,
              embed: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
     """Reward inference on the clip's kernel density over ``dataset_states`` (samples of rho)."""
-    reward = kernel_reward(embed(np.asarray(states, np.float32)), embed(np.asarray(dataset_states, np.float32)))
-    return model.reward_inference(dataset_states, reward)
+    return KernelSample.of(model, dataset_states, embed).z(embed(np.asarray(states, np.float32)))
