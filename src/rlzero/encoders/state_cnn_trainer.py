@@ -52,25 +52,29 @@ class TrainConfig:
     seed: int = 0
     mix: RenderMix = RenderMix()
     stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
+    temporal: int = 0  # the encoder's ``temporal``: with it, a batch is ``batch // window`` windows of frames
+    window: int = 32
+    size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
-                    seed: int, progress: bool = False) -> tuple[np.ndarray, list[dict]]:
-    """Frames (segments, length, 64, 64, 3) of ``physics[start:start+length]`` per start, one setting each."""
+                    seed: int, progress: bool = False, size: int = 64) -> tuple[np.ndarray, list[dict]]:
+    """Frames (segments, length, size, size, 3) of ``physics[start:start+length]`` per start, one setting each
+    (its source size drawn from ``mix``, then resized to ``size`` as every query is)."""
     from ..project.video import h264_round_trip, resize_frames
 
     rng = np.random.default_rng(seed)
-    out = np.empty((len(starts), length, 64, 64, 3), np.uint8)
+    out = np.empty((len(starts), length, size, size, 3), np.uint8)
     settings = []
     for i, start in enumerate(starts):
         quality = "default" if rng.random() < mix.default_quality else "fast"
-        size = int(rng.choice(mix.sizes))
-        frames = render_physics(domain, physics[start : start + length], size, quality == "fast")
-        setting = {"quality": quality, "size": size}
+        source = int(rng.choice(mix.sizes))
+        frames = render_physics(domain, physics[start : start + length], source, quality == "fast")
+        setting = {"quality": quality, "size": source}
         if mix.h264 > 0 and rng.random() < mix.h264:  # drawn only when asked: the other settings stay as they were
             setting["h264"] = round(float(rng.uniform(2, 8)), 1)
             frames = h264_round_trip(frames, setting["h264"])
-        out[i] = resize_frames(frames)
+        out[i] = resize_frames(frames, size)
         settings.append(setting)
         if progress and (i + 1) % 50 == 0:
             print(f"render {domain}: {i + 1}/{len(starts)} segments", flush=True)
@@ -87,7 +91,7 @@ def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
     b, c, h, w = x.shape
     k = c // 3
     u = lambda *shape: torch.rand(*shape, generator=gen)  # noqa: E731
-    zoom = h + 4 + int(8 * float(u(1)))
+    zoom = h + int(h * (4 + 8 * float(u(1))) / 64)
     x = F.interpolate(x, size=(zoom, zoom), mode="bilinear", align_corners=False)
     top = torch.randint(0, zoom - h + 1, (b,), generator=gen)
     left = torch.randint(0, zoom - w + 1, (b,), generator=gen)
@@ -114,21 +118,22 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     chosen, starts = chosen[order], starts[order]
     cache, cache_meta = out / "frames.npy", out / "frames.json"
     cached = json.loads(cache_meta.read_text()) if cache.exists() and cache_meta.exists() else {}
-    if cached.get("starts") == starts.tolist() and cached.get("length") == cfg.segment_length:
+    if (cached.get("starts") == starts.tolist() and cached.get("length") == cfg.segment_length
+            and cached.get("size", 64) == cfg.size):
         frames = np.load(cache, allow_pickle=False)
         settings = cached["settings"]
     else:
         frames, settings = render_segments(domain, rollouts.physics, starts, cfg.segment_length, cfg.mix, cfg.seed,
-                                           progress)
+                                           progress, cfg.size)
         with atomic_path(cache) as tmp:
             np.save(tmp, frames)
         atomic_write_text(cache_meta, json.dumps({"starts": starts.tolist(), "length": cfg.segment_length,
-                                                 "settings": settings}))
+                                                 "size": cfg.size, "settings": settings}))
     idx = starts[:, None] + np.arange(cfg.segment_length)[None]
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
-    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, state_mean=mean.tolist(),
-                             state_std=std.tolist())
+    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, size=cfg.size,
+                             temporal=cfg.temporal, state_mean=mean.tolist(), state_std=std.tolist())
     net = StateCNN(net_cfg)
     held = np.isin(chosen, held_episodes)
     hold, train = np.flatnonzero(held), np.flatnonzero(~held)
@@ -142,13 +147,17 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     log = []
     begin = time.perf_counter()
     k, gap = net_cfg.k, net_cfg.gap
+    window = min(cfg.window, cfg.segment_length) if cfg.temporal else 1
+    clips = max(1, cfg.batch // window) if cfg.temporal else cfg.batch
     for step in range(cfg.steps):
-        seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
-        t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
-        ts = stack_indices(t, k, gap)
+        seg = torch.from_numpy(train[rng.integers(len(train), size=clips)])
+        t0 = rng.integers(0, cfg.segment_length - window + 1, size=clips)
+        t = torch.from_numpy(t0[:, None] + np.arange(window)[None])  # (clips, window): consecutive frames
+        ts = stack_indices(t.flatten(), k, gap).view(clips, window * k)
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
-        x = augment(x.flatten(1, 2), gen)
-        loss = F.mse_loss(net(x), y[seg, t])
+        # one jitter per window (a video's colours and crop do not change from frame to frame)
+        x = augment(x.flatten(1, 2), gen).view(clips * window, 3 * k, *x.shape[-2:])
+        loss = F.mse_loss(net(x, clips), y[seg[:, None], t].flatten(0, 1))
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

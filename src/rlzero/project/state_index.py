@@ -102,8 +102,10 @@ class StateIndex(GroundingProjector):
     def project(self, frames: Sequence[np.ndarray] | np.ndarray, with_frames: bool = True) -> Projection:
         """Each frame of ``frames`` (any size, gray/RGB/RGBA) -> its predicted state and nearest grounding state;
         ``Projection.states`` holds the predictions (or, with ``snap``, the nearest states)."""
-        small = resize_frames(to_rgb_frames(frames))
-        predicted = self.encoder.predict(small)
+        rgb = to_rgb_frames(frames)
+        small = resize_frames(rgb)  # what the picture shows beside the 64 px renders of the retrieved states
+        size = self.encoder.cfg.size
+        predicted = self.encoder.predict(small if size == small.shape[1] else resize_frames(rgb, size))
         d2, neighbours = self.search(self.encoder.encode_states(predicted), NEIGHBOURS)
         rows, d2 = neighbours[:, 0], d2[:, 0]
         sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
