@@ -122,23 +122,6 @@ def test_state_encoder_learns_and_round_trips(rollouts, tmp_path):
         StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="cheetah")
 
 
-def test_a_temporal_encoder_reads_the_frames_around_each_one(rollouts, tmp_path):
-    cfg = TrainConfig(segments=3, segment_length=60, steps=150, batch=32, lr=2e-3, holdout=0.34, temporal=1,
-                      window=16, mix=RenderMix(default_quality=0.0, sizes=(64,)))
-    encoder = train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
-    assert encoder.cfg.temporal == 1 and encoder.spec["temporal"] == 1
-    assert np.asarray(encoder.cfg.residual).min() < 0.8
-    frames = render_physics("walker", rollouts.physics[:20])
-    base = encoder.predict(frames)
-    near, far = frames.copy(), frames.copy()
-    near[12] = 0  # within one block's reach of frame 10 (kernel 5: two stacks either side)
-    far[19] = 0  # beyond it: frame 10's stack ends at 10, its neighbours' at 12
-    assert np.abs(encoder.predict(near)[10] - base[10]).max() > 1e-4
-    np.testing.assert_allclose(encoder.predict(far)[10], base[10], rtol=1e-5, atol=1e-5)
-    back = StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="walker")
-    np.testing.assert_allclose(back.predict(frames), base, rtol=1e-5, atol=1e-5)
-
-
 def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
     states = rollouts.states
     cfg = StateCNNConfig("walker", 24, size=96, state_mean=states.mean(0).tolist(),

@@ -4,10 +4,7 @@ Projection needs frames only on the query side: the CNN maps each query frame st
 at t, the first repeated where history is short, as in the paper) to the state it shows, and the index
 holds states. The stack is what carries velocity (walking and standing can share a pose); ``gap`` spaces
 its frames further apart where motion is slow in the image (the cheetah's encoder: 4 control steps, since
-its camera follows the body and the speed shows only as the floor sliding under it). With ``temporal`` > 0,
-residual 1-D convolutions over the per-frame features of the whole clip follow the CNN, so a frame's
-prediction also reads the frames around it: a speed seen only when a floor edge passes is carried to the
-frames between.
+its camera follows the body and the speed shows only as the floor sliding under it).
 
 Both sides meet in a *scaled state space*: each state dimension is standardised over the training states,
 then divided by the CNN's residual error on held-out frames. The squared distance there is the
@@ -27,7 +24,6 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 from torch import nn
 
 from ..files import read_model_folder, load_model_weights, save_model_folder
@@ -49,7 +45,6 @@ class StateCNNConfig:
     size: int = 64
     channels: tuple[int, ...] = (16, 32, 64, 64)
     hidden: int = 256
-    temporal: int = 0  # residual 1-D convolutions over time (kernel 5, dilations 1, 2, 4, ...); 0: per frame
     state_mean: list[float] = field(default_factory=list)
     state_std: list[float] = field(default_factory=list)
     residual: list[float] = field(default_factory=list)  # held-out RMS error per dim, in std units
@@ -61,26 +56,8 @@ class StateCNNConfig:
         return cls(**d)
 
 
-TEMPORAL_KERNEL = 5
-
-
-class TemporalBlock(nn.Module):
-    """h + conv(h) over time, (B, T, C) -> (B, T, C); the clip's ends are padded with their own frames."""
-
-    def __init__(self, channels: int, dilation: int) -> None:
-        super().__init__()
-        self.pad = dilation * (TEMPORAL_KERNEL - 1) // 2
-        self.conv = nn.Conv1d(channels, channels, TEMPORAL_KERNEL, dilation=dilation)
-        self.act = nn.SiLU()
-
-    def forward(self, h: torch.Tensor) -> torch.Tensor:
-        x = F.pad(h.transpose(1, 2), (self.pad, self.pad), mode="replicate")
-        return h + self.act(self.conv(x)).transpose(1, 2)
-
-
 class StateCNN(nn.Module):
-    """(B, 3k, 64, 64) frames in [0, 1] -> (B, state_dim) standardised state; with ``cfg.temporal``, the B
-    stacks are one clip in order (or ``clips`` clips of equal length, back to back)."""
+    """(B, 3k, size, size) frames in [0, 1] -> (B, state_dim) standardised state."""
 
     def __init__(self, cfg: StateCNNConfig) -> None:
         super().__init__()
@@ -95,20 +72,9 @@ class StateCNN(nn.Module):
         with torch.no_grad():
             flat = self.conv(torch.zeros(1, 3 * cfg.k, cfg.size, cfg.size)).numel()
         self.head = nn.Sequential(nn.Flatten(), nn.Linear(flat, cfg.hidden), nn.SiLU(), nn.Linear(cfg.hidden, cfg.state_dim))
-        self.temporal = nn.Sequential(*(TemporalBlock(cfg.hidden, 2**i) for i in range(cfg.temporal)))
 
-    def frame_features(self, x: torch.Tensor) -> torch.Tensor:
-        """(B, hidden) features of each stack on its own."""
-        return self.head[:3](self.conv(x))
-
-    def read_out(self, h: torch.Tensor, clips: int = 1) -> torch.Tensor:
-        """States from features: through time first, where the encoder has temporal blocks."""
-        if len(self.temporal):
-            h = self.temporal(h.view(clips, -1, h.shape[-1])).reshape(h.shape)
-        return self.head[3](h)
-
-    def forward(self, x: torch.Tensor, clips: int = 1) -> torch.Tensor:
-        return self.read_out(self.frame_features(x), clips)
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.head(self.conv(x))
 
 
 def stack_indices(t: torch.Tensor, k: int, gap: int = 1) -> torch.Tensor:
@@ -137,8 +103,7 @@ class StateEncoder:
 
     @property
     def spec(self) -> dict[str, Any]:
-        spec = {"encoder": self.name, "domain": self.cfg.domain, "k": self.cfg.k, "gap": self.cfg.gap}
-        return spec | ({"temporal": self.cfg.temporal} if self.cfg.temporal else {})
+        return {"encoder": self.name, "domain": self.cfg.domain, "k": self.cfg.k, "gap": self.cfg.gap}
 
     def encode_states(self, states: np.ndarray) -> np.ndarray:
         """States (N, state_dim) in the scaled space the index searches."""
@@ -152,8 +117,7 @@ class StateEncoder:
             raise EncoderError(f"the state encoder reads {self.cfg.size}x{self.cfg.size} frames, got {frames.shape[1:3]}; "
                                "resize them with rlzero.project.video.resize_frames")
         stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k, self.cfg.gap)
-        h = torch.cat([self.net.frame_features(stacks[i : i + batch]) for i in range(0, len(stacks), batch)])
-        out = self.net.read_out(h).numpy()  # the clip is one sequence: temporal blocks read across its frames
+        out = torch.cat([self.net(stacks[i : i + batch]) for i in range(0, len(stacks), batch)]).numpy()
         return out * np.asarray(self.cfg.state_std, np.float32) + self._mean
 
     def encode_clip(self, frames: np.ndarray) -> np.ndarray:

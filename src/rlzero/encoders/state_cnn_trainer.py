@@ -52,8 +52,6 @@ class TrainConfig:
     seed: int = 0
     mix: RenderMix = RenderMix()
     stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
-    temporal: int = 0  # the encoder's ``temporal``: with it, a batch is ``batch // window`` windows of frames
-    window: int = 32
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
 
 
@@ -133,7 +131,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
     net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, size=cfg.size,
-                             temporal=cfg.temporal, state_mean=mean.tolist(), state_std=std.tolist())
+                             state_mean=mean.tolist(), state_std=std.tolist())
     net = StateCNN(net_cfg)
     held = np.isin(chosen, held_episodes)
     hold, train = np.flatnonzero(held), np.flatnonzero(~held)
@@ -147,17 +145,13 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     log = []
     begin = time.perf_counter()
     k, gap = net_cfg.k, net_cfg.gap
-    window = min(cfg.window, cfg.segment_length) if cfg.temporal else 1
-    clips = max(1, cfg.batch // window) if cfg.temporal else cfg.batch
     for step in range(cfg.steps):
-        seg = torch.from_numpy(train[rng.integers(len(train), size=clips)])
-        t0 = rng.integers(0, cfg.segment_length - window + 1, size=clips)
-        t = torch.from_numpy(t0[:, None] + np.arange(window)[None])  # (clips, window): consecutive frames
-        ts = stack_indices(t.flatten(), k, gap).view(clips, window * k)
+        seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
+        t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
+        ts = stack_indices(t, k, gap)
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
-        # one jitter per window (a video's colours and crop do not change from frame to frame)
-        x = augment(x.flatten(1, 2), gen).view(clips * window, 3 * k, *x.shape[-2:])
-        loss = F.mse_loss(net(x, clips), y[seg[:, None], t].flatten(0, 1))
+        x = augment(x.flatten(1, 2), gen)
+        loss = F.mse_loss(net(x), y[seg, t])
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

@@ -148,7 +148,6 @@ def ground(
     segment_length: int = typer.Option(50, help="steps per rendered segment"),
     steps: int = typer.Option(4000, help="state encoder updates"),
     stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
-    temporal: int = typer.Option(0, help="1-D convolutions over time after the encoder's CNN (0: none)"),
     size: int = typer.Option(64, help="the encoder's input side in pixels"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
@@ -167,8 +166,6 @@ def ground(
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
-    if temporal < 0:
-        fail(f"--temporal must be 0 or more, got {temporal}")
     if size < 32:
         fail(f"--size must be at least 32 px, got {size}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
@@ -176,8 +173,7 @@ def ground(
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
-                                            stack_gap=stack_gap, temporal=temporal, size=size),
-                          stride=stride,
+                                            stack_gap=stack_gap, size=size), stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, ValueError, OSError) as exc:
         fail(str(exc))
