@@ -267,6 +267,33 @@ def test_a_request_past_the_time_limit_is_stopped(tmp_path):
         workers.work(workers.Job("r", tmp_path / "r", "walker", None, "prompt", "stand up"))
 
 
+def test_a_timeout_a_library_wraps_in_its_own_error_is_still_a_timeout(tmp_path, monkeypatch):
+    import time
+
+    from rlzero.web import workers
+
+    workers.start(workers.WorkerConfig(("walker",), tmp_path, 0, 16, time_limit=0.05))
+
+    def wrapping_loader(domain: str, encoder: str | None = None):
+        try:
+            time.sleep(5)
+        except workers.RequestTimeout as exc:  # as safetensors' loader turns it into its own error
+            raise ValueError(f"unreadable file: {exc}") from None
+
+    monkeypatch.setattr(workers._service, "_loader", wrapping_loader)
+    (tmp_path / "r").mkdir()
+    job = workers.Job("r", tmp_path / "r", "walker", None, "prompt", "stand up")
+    with pytest.raises(workers.RequestTimeout, match="longer than 0.05 s"):
+        workers.work(job)
+
+    def broken_loader(domain: str, encoder: str | None = None):
+        raise ValueError("a real error, before the limit")
+
+    monkeypatch.setattr(workers._service, "_loader", broken_loader)
+    with pytest.raises(ValueError, match="a real error"):
+        workers.work(job)
+
+
 def test_upload_errors_cross_back_from_a_worker_whole():
     import pickle
 

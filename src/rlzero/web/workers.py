@@ -53,6 +53,7 @@ class Job:
 
 _service: Service | None = None
 _config: WorkerConfig | None = None
+_alarm = {"fired": False}  # set by the time limit's signal handler, read where its exception may be wrapped
 
 
 def load_pipeline(config: WorkerConfig, domain: str, encoder: str | None = None) -> RLZero:
@@ -70,9 +71,14 @@ def start(config: WorkerConfig) -> None:
                        keep_outputs=0)
 
 
+def _timeout() -> RequestTimeout:
+    return RequestTimeout(f"the request took longer than {_config.time_limit:g} s and was stopped "
+                          "(rlzero serve --time-limit)")
+
+
 def _overrun(signum: int, frame: object) -> None:
-    raise RequestTimeout(f"the request took longer than {_config.time_limit:g} s and was stopped "
-                         "(rlzero serve --time-limit)")
+    _alarm["fired"] = True
+    raise _timeout()
 
 
 def work(job: Job) -> dict:
@@ -95,10 +101,17 @@ def work(job: Job) -> dict:
             return rz.from_prompt(job.payload)
     else:
         raise ValueError(f"unknown request kind {job.kind!r}")
+    _alarm["fired"] = False
     previous = signal.signal(signal.SIGALRM, _overrun)
     signal.setitimer(signal.ITIMER_REAL, _config.time_limit)
     try:
         return _service.run(job.rid, job.folder, job.domain, job.task, job.kind, make, encoder=job.encoder)
+    except Exception as exc:
+        # a library the alarm interrupts may wrap the timeout in its own error (safetensors' loader does,
+        # and the artefact check then calls the file truncated): the alarm, not the type, says what happened
+        if _alarm["fired"] and not isinstance(exc, RequestTimeout):
+            raise _timeout() from exc
+        raise
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
