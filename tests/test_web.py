@@ -250,6 +250,9 @@ def test_requests_run_in_parallel_workers_and_report_progress(server):
     assert all(status == 200 for status, _ in answers)
     assert [a["id"] for _, a in answers] == ids
     assert len({a["worker"] for _, a in answers}) == 2  # both worker processes served requests
+    with urllib.request.urlopen(f"{url}/api/domains") as response:
+        (walker,) = [d for d in json.loads(response.read())["domains"] if d["name"] == "walker"]
+    assert walker["loaded"] and walker["workers_loaded"] == 2
     with urllib.request.urlopen(f"{url}/api/progress/{ids[0]}") as response:
         assert json.loads(response.read())["stage"] == "done"
     with pytest.raises(urllib.error.HTTPError) as missing:

@@ -1,7 +1,7 @@
 """The HTTP layer: a static page, a JSON API over :class:`Service`, and the request outputs served back.
 
     GET  /                      the page
-    GET  /api/domains           served domains and their tasks, the upload limit
+    GET  /api/domains           served domains, their tasks, how many workers hold each, the upload limit
     POST /api/video?domain=&task=&filename=&encoder=&request_id=   body: the video (raw, or a multipart form)
     POST /api/prompt?request_id=   {"domain", "prompt", "task"}
     GET  /api/progress/<id>     a request's stage while it runs (``request_id=`` names it beforehand)
@@ -124,6 +124,7 @@ class Workers:
                                           config.index_dataset, config.index_kind)
         self.pool = self._new_pool()
         self.in_flight: list[str] = []  # request ids, in the order they were submitted
+        self.holding: dict[str, set[int]] = {}  # domain -> worker processes that have loaded its default pipeline
 
     def _new_pool(self) -> ProcessPoolExecutor:
         # spawned, not forked: a fork of a process running uvicorn's loop and torch's threads can deadlock
@@ -143,13 +144,17 @@ class Workers:
     async def run(self, job: Job) -> dict:
         self.in_flight.append(job.rid)
         try:
-            return await asyncio.get_running_loop().run_in_executor(self.pool, work, job)
+            answer = await asyncio.get_running_loop().run_in_executor(self.pool, work, job)
         except BrokenProcessPool:
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.pool = self._new_pool()
+            self.holding.clear()
             raise
         finally:
             self.in_flight.remove(job.rid)
+        if job.encoder is None:
+            self.holding.setdefault(job.domain, set()).add(answer["worker"])
+        return answer
 
 
 def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
@@ -204,7 +209,11 @@ def create_app(config: WebConfig, service: Service | None = None) -> FastAPI:
 
     @app.get("/api/domains")
     async def domains() -> dict:
-        return {"domains": service.describe(), "max_upload_mb": config.max_upload_mb,
+        described = service.describe()
+        for d in described:  # requests run in the workers: what they hold is what is loaded
+            d["workers_loaded"] = len(workers.holding.get(d["name"], ()))
+            d["loaded"] = d["workers_loaded"] > 0
+        return {"domains": described, "max_upload_mb": config.max_upload_mb,
                 "max_frames": config.max_frames, "workers": config.workers, "time_limit_s": config.time_limit}
 
     @app.get("/api/progress/{rid}")

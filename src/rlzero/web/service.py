@@ -73,6 +73,7 @@ class Service:
         self._load_lock = threading.Lock()
 
     def describe(self) -> list[dict]:
+        """Per domain: its tasks, encoders, and whether this process holds its default pipeline."""
         return [{"name": d, "tasks": list(get_domain(d).spec.tasks), "loaded": (d, None) in self._loaded,
                  "encoders": list(ENCODERS[d])} for d in self.domains]
 
