@@ -141,6 +141,20 @@ def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
         Spy(cfg).predict(clip[:, :64, :64])
 
 
+def test_pooling_keeps_the_head_of_a_larger_input_small_and_changes_nothing_at_64_px():
+    from rlzero.encoders.state_cnn import StateCNN
+
+    torch.manual_seed(0)
+    plain = StateCNN(StateCNNConfig("walker", 24))
+    pooled = StateCNN(StateCNNConfig("walker", 24, pool=4))
+    pooled.load_state_dict(plain.state_dict())  # the same parameters: pooling has none
+    x = torch.rand(3, 9, 64, 64)
+    torch.testing.assert_close(pooled(x), plain(x))  # 64 px convolutions end at 4x4 already
+    big = StateCNN(StateCNNConfig("walker", 24, size=128, pool=4))
+    assert sum(p.numel() for p in big.parameters()) == sum(p.numel() for p in plain.parameters())
+    assert big(torch.rand(2, 9, 128, 128)).shape == (2, 24)
+
+
 def test_segments_can_be_rendered_through_an_mp4_as_a_user_recording_is(rollouts):
     from rlzero.encoders.state_cnn_trainer import render_segments
     from rlzero.project.video import h264_round_trip

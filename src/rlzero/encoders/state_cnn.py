@@ -45,6 +45,7 @@ class StateCNNConfig:
     size: int = 64
     channels: tuple[int, ...] = (16, 32, 64, 64)
     hidden: int = 256
+    pool: int = 0  # >0: the conv features are average-pooled to pool x pool (a larger input keeps a small head)
     state_mean: list[float] = field(default_factory=list)
     state_std: list[float] = field(default_factory=list)
     residual: list[float] = field(default_factory=list)  # held-out RMS error per dim, in std units
@@ -68,6 +69,8 @@ class StateCNN(nn.Module):
         for c_out, kernel, stride in zip(cfg.channels, kernels, strides):
             layers += [nn.Conv2d(c_in, c_out, kernel, stride), nn.GroupNorm(8, c_out), nn.SiLU()]
             c_in = c_out
+        if cfg.pool:
+            layers.append(nn.AdaptiveAvgPool2d(cfg.pool))
         self.conv = nn.Sequential(*layers)
         with torch.no_grad():
             flat = self.conv(torch.zeros(1, 3 * cfg.k, cfg.size, cfg.size)).numel()

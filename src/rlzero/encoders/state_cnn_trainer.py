@@ -53,6 +53,7 @@ class TrainConfig:
     mix: RenderMix = RenderMix()
     stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
+    pool: int = 0  # the encoder's ``pool``
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
@@ -130,7 +131,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     idx = starts[:, None] + np.arange(cfg.segment_length)[None]
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
-    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, size=cfg.size,
+    net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, size=cfg.size, pool=cfg.pool,
                              state_mean=mean.tolist(), state_std=std.tolist())
     net = StateCNN(net_cfg)
     held = np.isin(chosen, held_episodes)

@@ -149,6 +149,7 @@ def ground(
     steps: int = typer.Option(4000, help="state encoder updates"),
     stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
     size: int = typer.Option(64, help="the encoder's input side in pixels"),
+    pool: int = typer.Option(0, help="average-pool the encoder's conv features to pool x pool (0: no pooling)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -166,14 +167,15 @@ def ground(
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
-    if size < 32:
-        fail(f"--size must be at least 32 px, got {size}")
+    if size < 32 or pool < 0:
+        fail(f"--size must be at least 32 px and --pool at least 0, got {size} and {pool}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
-                                            stack_gap=stack_gap, size=size), stride=stride,
+                                            stack_gap=stack_gap, size=size, pool=pool),
+                          stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, ValueError, OSError) as exc:
         fail(str(exc))
