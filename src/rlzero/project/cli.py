@@ -147,6 +147,7 @@ def ground(
     segments: int = typer.Option(400, help="rendered segments the state encoder trains on"),
     segment_length: int = typer.Option(50, help="steps per rendered segment"),
     steps: int = typer.Option(4000, help="state encoder updates"),
+    max_minutes: float = typer.Option(25.0, help="stop the encoder's training after this long, whatever --steps"),
     stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
     size: int = typer.Option(64, help="the encoder's input side in pixels"),
     pool: int = typer.Option(0, help="average-pool the encoder's conv features to pool x pool (0: no pooling)"),
@@ -167,14 +168,16 @@ def ground(
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
-    if size < 32 or pool < 0:
-        fail(f"--size must be at least 32 px and --pool at least 0, got {size} and {pool}")
+    if size < 32 or pool < 0 or max_minutes <= 0:
+        fail(f"--size must be at least 32 px, --pool at least 0 and --max-minutes positive, got {size}, {pool} "
+             f"and {max_minutes:g}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
-                                            stack_gap=stack_gap, size=size, pool=pool),
+                                            stack_gap=stack_gap, size=size, pool=pool,
+                                            max_minutes=max_minutes),
                           stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, ValueError, OSError) as exc:
