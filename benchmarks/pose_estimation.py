@@ -12,9 +12,11 @@ from right on a side view).
 
 With ``--every N``, also consecutive clips (``--clips`` rollouts of seeded random z's, 64 steps at the
 stickman's 40 Hz, the same rendering) read with MediaPipe on every frame and on every N-th frame, the frames
-between interpolated: what skipping frames costs in error, on every frame of the clip.
+between interpolated: what skipping frames costs in error, on every frame of the clip. With ``--parallel``,
+the same clips read in consecutive parts, one MediaPipe video per usable core in parallel threads (the
+product's default), against one thread: what restarting the tracking at each part costs.
 
-    python benchmarks/pose_estimation.py [--frames 48] [--every 2 --clips 6]
+    python benchmarks/pose_estimation.py [--frames 48] [--every 2] [--parallel] [--clips 6]
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import numpy as np
 
 from rlzero.artifacts import bfm_dir, grounding_dir
 from rlzero.data.render import render_physics
-from rlzero.encoders.pose import CONFIDENT, PoseEncoder, normalize_keypoints, stickman_keypoints
+from rlzero.encoders.pose import CONFIDENT, PoseEncoder, normalize_keypoints, stickman_keypoints, usable_cores
 from rlzero.files import atomic_write_text
 from rlzero.language.features import frames as body_frames
 from rlzero.project.grounding import GroundingSet
@@ -59,12 +61,17 @@ def skipping(args: argparse.Namespace) -> dict:
     z = model.sample_z(args.clips, torch.Generator().manual_seed(0))
     runs = rollout("stickman", lambda s: model.act(s, z), episodes=args.clips, seed=11, steps=364)
     out = {}
-    for name, every in (("every frame", 1), (f"every {args.every}-th frame", args.every)):
+    readings = [("every frame, one thread", 1, 1)]
+    if args.parallel:
+        readings.append((f"every frame, {usable_cores()} parts in parallel", 1, None))
+    if args.every:
+        readings.append((f"every {args.every}-th frame", args.every, 1))
+    for name, every, workers in readings:
         oks, errs, seconds = [], [], []
         for physics in runs.physics[:, 300:364]:
             frames = render_physics("stickman", physics, args.size, False)
             start = time.perf_counter()
-            points, confidence = PoseEncoder(every=every).detect(frames)
+            points, confidence = PoseEncoder(every=every, workers=workers).detect(frames)
             seconds.append(time.perf_counter() - start)
             ok = confidence >= CONFIDENT
             oks.append(ok)
@@ -80,6 +87,8 @@ def main() -> None:
     p.add_argument("--frames", type=int, default=48)
     p.add_argument("--size", type=int, default=256)
     p.add_argument("--every", type=int, help="also compare MediaPipe on every n-th frame of consecutive clips")
+    p.add_argument("--parallel", action="store_true",
+                   help="also compare MediaPipe over the clip's parts in parallel threads (the default) with one")
     p.add_argument("--clips", type=int, default=6)
     args = p.parse_args()
     grounding = GroundingSet.load(grounding_dir("stickman"))
@@ -93,16 +102,21 @@ def main() -> None:
         truth = stickman_keypoints(physics)
         row = {"available": int(rule(up).sum()), "frames": len(rows)}
         for name, rotations in (("upright only", False), ("turned retries", True)):
-            points, confidence = PoseEncoder(rotations=rotations).detect(frames)
+            # one thread: the frames are unrelated stills read as one video, and parts would change which of them
+            # MediaPipe tracks from the last rather than detects afresh (consecutive clips test the parts)
+            points, confidence = PoseEncoder(rotations=rotations, workers=1).detect(frames)
             ok = confidence >= CONFIDENT
             err = keypoint_error(points[ok], truth[ok]) if ok.any() else np.array([np.nan])
             row[name] = {"detection_rate": float(ok.mean()), "keypoint_error": float(np.median(err))}
             print(posture, name, row[name], flush=True)
         result["postures"][posture] = row
-    if args.every:
+    consecutive = bool(args.every or args.parallel)
+    if consecutive:
         result["skipping"] = skipping(args)
     result["command"] = (f"python benchmarks/pose_estimation.py --frames {args.frames}"
-                         + (f" --every {args.every} --clips {args.clips}" if args.every else ""))
+                         + (f" --every {args.every}" if args.every else "")
+                         + (" --parallel" if args.parallel else "")
+                         + (f" --clips {args.clips}" if consecutive else ""))
     atomic_write_text(RESULTS / "pose_estimation.json", json.dumps(result, indent=1))
     lines = ["# MediaPipe by posture: detection and keypoint error (the stickman's own renders, true keypoints)", "",
              f"`{result['command']}`: {args.size} px, dm_control's default quality. Error: median over confident "
@@ -114,9 +128,10 @@ def main() -> None:
         a, b = r["upright only"], r["turned retries"]
         lines.append(f"| {posture} | {r['frames']} | {a['detection_rate']:.0%} | {a['keypoint_error']:.2f} | "
                      f"{b['detection_rate']:.0%} | {b['keypoint_error']:.2f} |")
-    if args.every:
+    if consecutive:
         lines += ["", f"Consecutive clips ({args.clips} random-z rollouts, 64 steps at 40 Hz): MediaPipe on every "
-                  f"frame against every {args.every}-th frame, the frames between interpolated; error over every "
+                  "frame in one thread, against the other readings (n-th frame: the frames between interpolated; "
+                  "parts: consecutive parts of the clip, each its own MediaPipe video); error over every "
                   "confident frame of the clip.", "",
                   "| read | detected | median error | MediaPipe s per clip |", "|---|---|---|---|"]
         for name, r in result["skipping"].items():

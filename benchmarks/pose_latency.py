@@ -1,7 +1,8 @@
 """Warm latency of the pose path: a 64-frame clip -> a stickman policy, MediaPipe included, idle and busy.
 
 ``RLZero.load("stickman", encoder="pose")`` cold and warm, then ``from_video`` (picture frames skipped)
-timed ``--repeats`` times on a 64-frame clip, first on idle cores, then while ``--hogs`` processes spin.
+timed ``--repeats`` times on a 64-frame clip, first on idle cores, then while ``--hogs`` processes spin;
+in each condition with MediaPipe over the clip's parts in parallel (the default) and in one thread.
 The clip is the stickman's own motion rendered at dm_control's default quality at 256 px (no video of a
 person with a side view could be had here; MediaPipe's cost depends on the frame size, not on who is in
 it). ``--video PATH`` times the first ``--frames`` frames of a real video instead, read as the product reads
@@ -23,6 +24,7 @@ import numpy as np
 
 from request_latency import _spin
 from rlzero.data.render import render_physics
+from rlzero.encoders.pose import usable_cores
 from rlzero.files import atomic_write_text
 from rlzero.pipeline import RLZero
 from rlzero.project.video import load_video
@@ -65,13 +67,22 @@ def main() -> None:
         source = f"{args.size} px (the stickman rendered at dm_control's default quality)"
     rz.from_video(frames[:8], with_frames=False)  # MediaPipe's graph starts on the first call
     result = {"load_cold_s": cold, "load_warm_s": warm, "frames": len(frames), "source": source, "conditions": {}}
-    result["conditions"]["idle"] = time_requests(rz, frames, args.repeats)
+    encoder = rz.projector.encoder
+    readings = {f"{usable_cores()} parts in parallel (default)": None, "one thread": 1}
+
+    def time_readings(condition: str) -> None:
+        for reading, workers in readings.items():
+            encoder.workers = workers
+            result["conditions"][f"{condition}, {reading}"] = time_requests(rz, frames, args.repeats)
+        encoder.workers = None
+
+    time_readings("idle")
     stop = mp.Event()
     hogs = [mp.Process(target=_spin, args=(stop,)) for _ in range(args.hogs)]
     for h in hogs:
         h.start()
     try:
-        result["conditions"]["busy"] = time_requests(rz, frames, args.repeats)
+        time_readings("busy")
     finally:
         stop.set()
         for h in hogs:
@@ -84,10 +95,11 @@ def main() -> None:
     atomic_write_text(RESULTS / f"{stem}.json", json.dumps(result, indent=1))
     lines = ["# Pose path latency: a person's clip -> a stickman policy (MediaPipe included)", "",
              f"`{result['command']}`: {len(frames)} frames, {source}, median of {args.repeats} warm requests, "
-             f"torch on one thread; busy = {args.hogs} "
-             f"processes spinning. `RLZero.load` cold {cold:.2f} s, warm {warm:.2f} s (the grounding states' keypoints "
+             f"torch on one thread; busy = {args.hogs} processes spinning. MediaPipe reads the clip in consecutive "
+             "parts, one per usable core, in parallel threads (the default), or in one thread, side by side in "
+             "one run. `RLZero.load` cold {cold:.2f} s, warm {warm:.2f} s (the grounding states' keypoints "
              f"are computed at load). Target: <= {TARGET_S:.0f} s warm.", "",
-             "| condition | project s (MediaPipe + search) | imitate s | **total s** | detection rate | target |",
+             "| condition, MediaPipe | project s (MediaPipe + search) | imitate s | **total s** | detection rate | target |",
              "|---|---|---|---|---|---|"]
     for name, c in result["conditions"].items():
         lines.append(f"| {name} | {c['project_s']:.2f} | {c['imitate_s']:.3f} | **{c['total_s']:.2f}** | "

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rlzero.encoders import EncoderError, make_encoder
-from rlzero.encoders.pose import KEYPOINTS, PoseEncoder, normalize_keypoints, stickman_keypoints
+from rlzero.encoders.pose import KEYPOINTS, MIN_PART, PoseEncoder, normalize_keypoints, stickman_keypoints
 from rlzero.envs import make
 
 
@@ -153,3 +153,15 @@ def test_mediapipe_on_every_second_frame_interpolates_the_frames_between():
     np.testing.assert_allclose(confidence[1::2], np.minimum(read_confidence[:-1], read_confidence[1:]))
     with pytest.raises(ValueError, match="every"):
         PoseEncoder(every=0)
+
+
+def test_mediapipe_in_parallel_parts_reads_each_part_as_its_own_video():
+    frames = _stickman_frames(2 * MIN_PART)
+    points, confidence = PoseEncoder(workers=2).detect(frames)
+    halves = [PoseEncoder(workers=1).detect(part) for part in (frames[:MIN_PART], frames[MIN_PART:])]
+    np.testing.assert_allclose(points, np.concatenate([h[0] for h in halves]), atol=1e-9)
+    np.testing.assert_allclose(confidence, np.concatenate([h[1] for h in halves]))
+    short = frames[: 2 * MIN_PART - 1]  # too short for two parts: one video, as with one thread
+    np.testing.assert_allclose(PoseEncoder(workers=2).detect(short)[0], PoseEncoder(workers=1).detect(short)[0])
+    with pytest.raises(ValueError, match="workers"):
+        PoseEncoder(workers=0)

@@ -11,6 +11,9 @@ respect to the stickman, which faces +x in its start pose: pass ``mirror=True`` 
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -38,6 +41,16 @@ SMOOTHING = 3  # frames in the centred moving average over each keypoint's track
 # against 1.36 s a 64-frame clip) but raised the keypoint error on consecutive stickman clips from 0.218 to
 # 0.253 torso lengths (benchmarks/results/pose_estimation.md), past the 10% a rule allowed: every frame stays.
 DETECT_EVERY = 1
+# A clip is read in consecutive parts, one MediaPipe video per usable core in parallel threads: 0.78 s against
+# 1.45 s a 64-frame clip, error 0.221 against 0.218 torso lengths (pose_estimation.md; a rule allowed 5%), and
+# the pose path's request 1.71 s against 2.52 s on busy cores (pose_latency.md). Each part restarts the tracking
+# with a detection, so a part has at least MIN_PART frames.
+MIN_PART = 16
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity, not the machine's count)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def normalize_keypoints(points: np.ndarray) -> np.ndarray:
@@ -154,14 +167,17 @@ class PoseEncoder(Encoder):
     uses_physics = True
 
     def __init__(self, model_complexity: int = 1, min_detection_confidence: float = 0.5, mirror: bool = False,
-                 rotations: bool = True, every: int = DETECT_EVERY) -> None:
+                 rotations: bool = True, every: int = DETECT_EVERY, workers: int | None = None) -> None:
         if every < 1:
             raise ValueError(f"every must be at least 1, got {every}")
+        if workers is not None and workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
         self.model_complexity = model_complexity
         self.min_detection_confidence = min_detection_confidence
         self.mirror = mirror
         self.rotations = rotations
         self.every = every
+        self.workers = workers
 
     @property
     def dim(self) -> int:
@@ -215,22 +231,40 @@ class PoseEncoder(Encoder):
         points = np.zeros((len(frames), len(KEYPOINTS), 2))
         confidence = np.zeros(len(frames))
         settings = {"model_complexity": self.model_complexity, "min_detection_confidence": self.min_detection_confidence}
-        with mp.solutions.pose.Pose(static_image_mode=False, **settings) as video:
-            for i, frame in enumerate(frames):
-                found = _landmarks(video, frame)
-                if found is not None:
-                    points[i], confidence[i] = found[0] * (w, -h), found[1]
-        if self.rotations and (confidence == 0).any():
+
+        def read_video(rows: np.ndarray) -> None:
+            with mp.solutions.pose.Pose(static_image_mode=False, **settings) as video:
+                for i in rows:
+                    found = _landmarks(video, frames[i])
+                    if found is not None:
+                        points[i], confidence[i] = found[0] * (w, -h), found[1]
+
+        def read_turned(rows: np.ndarray) -> None:
             with mp.solutions.pose.Pose(static_image_mode=True, **settings) as still:
-                for i in np.flatnonzero(confidence == 0):
+                for i in rows:
                     for turns in (1, 3, 2):
                         found = _landmarks(still, np.rot90(frames[i], turns))
                         if found is not None:
                             points[i], confidence[i] = unrotate(found[0], turns, h, w), found[1]
                             break
+
+        self._in_parts(read_video, np.arange(len(frames)))
+        if self.rotations and (confidence == 0).any():
+            self._in_parts(read_turned, np.flatnonzero(confidence == 0))
         if self.mirror:
             points[..., 0] *= -1
         return points, confidence
+
+    def _in_parts(self, read: Callable[[np.ndarray], None], rows: np.ndarray) -> None:
+        """``read`` over consecutive parts of ``rows`` in parallel threads (MediaPipe releases the GIL), one
+        part per usable core unless ``workers`` says otherwise, parts of at least ``MIN_PART`` frames. On a
+        machine whose cores other processes keep busy, more threads also win a larger share of them."""
+        parts = min(self.workers or usable_cores(), max(1, len(rows) // MIN_PART))
+        if parts == 1:
+            read(rows)
+            return
+        with ThreadPoolExecutor(parts) as pool:
+            list(pool.map(read, np.array_split(rows, parts)))
 
     def encode_query(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Embeddings of the gap-filled, smoothed keypoints, and which frames had a confident detection."""
