@@ -11,7 +11,7 @@ Caveat, plainly: the expert is the model's own reward-inference policy, not an i
 (none survive on this machine), so the clip shows behaviour the model can produce; the walker demo clip
 (``make demo``) is the one clip here from an independent stand agent.
 
-Methods: the state encoder over the grounding set with each imitation method (closed form,
+Methods: the state encoder over the grounding set with each imitation method (closed form, matching,
 discriminator, search), and, where a frame index is committed, the previous default (8x8 pixels over it,
 discriminator).
 
@@ -50,7 +50,7 @@ FLOORS = {("walker", "stand"), ("walker", "walk"), ("quadruped", "stand"), ("qua
           ("stickman", "stand"), ("cheetah", "walk")}
 CONDITIONS = {"ours-64": (64, True), "default-64": (64, False), "default-128": (128, False),
               "default-256": (256, False), "ours-64-h264": (64, True), "default-256-h264": (256, False)}
-METHODS = ("closed_form", "discriminator", "kernel", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "tracking")
 
 
 def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:

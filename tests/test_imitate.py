@@ -1,4 +1,5 @@
-"""Imitation methods on a tiny FB model built here: the kernel reward and the per-domain default."""
+"""Imitation methods on a tiny FB model built here: the kernel reward, distribution matching through F and
+the per-domain default."""
 
 from __future__ import annotations
 
@@ -6,7 +7,10 @@ import numpy as np
 import pytest
 
 from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
+import torch
+
 from rlzero.imitate.kernel import kernel_reward, kernel_z
+from rlzero.imitate.matching import MatchingConfig, MatchingSample
 
 from test_grounding import tiny_model
 
@@ -40,8 +44,33 @@ def test_kernel_z_is_reward_inference_on_the_kernel_and_prefers_the_clips_region
         infer_z(model, clip, "kernel", data)
 
 
+def test_matching_descends_the_occupancy_mismatch_from_the_closed_form():
+    model = tiny_model()
+    rng = np.random.default_rng(0)
+    data = rng.normal(size=(300, 24)).astype(np.float32)
+    clip = data[:16] + 0.01
+    sample = MatchingSample.of(model, data)
+    b = model.backward(data)
+    np.testing.assert_allclose(sample.cov.numpy(), b.T @ b / len(b), rtol=1e-4, atol=1e-6)
+    closed = model.imitation_inference(clip)
+    np.testing.assert_allclose(sample.z(model, clip, MatchingConfig(steps=0)), closed, rtol=1e-5)
+    z = sample.z(model, clip)
+    assert np.isclose(np.linalg.norm(z), np.sqrt(model.cfg.z_dim), rtol=1e-4)
+    obs = model.obs_normalizer(torch.from_numpy(clip))
+    with torch.no_grad():
+        target = model.backward_map(obs).mean(0)
+        loss = [float(sample.loss(model, obs, torch.from_numpy(v), target)) for v in (closed, z)]
+    assert loss[1] < loss[0]
+    np.testing.assert_allclose(infer_z(model, clip, "matching", data), z, rtol=1e-4, atol=1e-5)
+    with pytest.raises(ValueError, match="samples of rho"):
+        infer_z(model, clip, "matching")
+    with pytest.raises(ValueError, match="at least one clip state"):
+        sample.z(model, clip[:0])
+
+
 def test_default_method_is_the_measured_one_per_domain_and_projector():
     assert default_method("stickman", "state-cnn") == "kernel"
     assert default_method("stickman", "pose") == DEFAULT_METHOD  # the pose path was not measured with it
     assert default_method("walker", "state-cnn") == DEFAULT_METHOD == "closed_form"
+    assert default_method("cheetah", "state-cnn") == "matching"
     assert "kernel" in METHODS

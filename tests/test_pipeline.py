@@ -119,6 +119,19 @@ def test_kernel_imitation_keeps_rho_between_requests(artefacts, monkeypatch):
     np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)
 
 
+def test_matching_keeps_rho_between_requests(artefacts, monkeypatch):
+    from rlzero.imitate.matching import MatchingSample
+
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
+    rz = RLZero.load("walker")
+    first = rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False)
+    sample = rz.matching_sample()
+    assert rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False).imitation["method"] == "matching"
+    assert rz.matching_sample() is sample
+    one_off = MatchingSample.of(rz.model, rz.dataset_states).z(rz.model, first.projection.states)
+    np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)
+
+
 def test_a_collapsed_projection_is_flagged_unless_the_clip_is_still():
     from rlzero.pipeline import projection_warnings
 

@@ -42,6 +42,7 @@ from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
 from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
 from .imitate.kernel import KernelSample
+from .imitate.matching import MatchingSample
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language.build import load_mapper
@@ -109,6 +110,7 @@ class RLZero:
         self._mapper: LatentMapper | None = None
         self._bridge: LatentMapper | None = None
         self._kernel: KernelSample | None = None
+        self._matching: MatchingSample | None = None
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -221,6 +223,8 @@ class RLZero:
         if method == "kernel":
             z = self.kernel_sample().z(self.projector.embed(np.asarray(projection.states, np.float32)))
             return Policy(self.model, z), {"method": method}
+        if method == "matching":
+            return Policy(self.model, self.matching_sample().z(self.model, projection.states)), {"method": method}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
@@ -238,6 +242,12 @@ class RLZero:
         if self._kernel is None:
             self._kernel = KernelSample.of(self.model, self.dataset_states, self.projector.embed)
         return self._kernel
+
+    def matching_sample(self) -> MatchingSample:
+        """rho as distribution matching reads it (E_rho[B B^T]), computed on the first matching request and kept."""
+        if self._matching is None:
+            self._matching = MatchingSample.of(self.model, self.dataset_states)
+        return self._matching
 
     def imaginer(self) -> Imaginer:
         """The domain's video model and clip encoder, loaded on first use (video requests never need it)."""

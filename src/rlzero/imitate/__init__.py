@@ -23,7 +23,16 @@ against 0.97). The rule, fixed before that run (a diagnostic on the same clips h
 takes the kernel where it leads by 0.05 on the development clips. Held out, the stickman's lead held
 (0.77 against 0.48; at dm_control's default quality 0.69 against 0.55), and its ground-truth stand clip
 earned 1.05 against 0.61. On a person's video (the pose projector) it lost, so the closed form stays
-there. ``default_method`` says which applies.
+there.
+
+The cheetah's state encoder earns more with ``matching`` (:mod:`rlzero.imitate.matching`, FB-IL's distribution
+matching through F; session 19). Over the development clips (seeds 1000 and 2000) its mean fraction was 0.455
+against the closed form's 0.245 (walk 0.09 / 1.10 against 0.83 / 0.09), while it lost on walker (0.845 against
+0.862), quadruped (0.55 against 0.68) and the stickman (0.49 against the kernel's 0.91); the rule, fixed before
+any return of it, was the kernel's: a lead of 0.05 on the development clips. Held out (seed 3000) the cheetah's
+walk earned 0.94 against 0.10 (1.02 at dm_control's default quality at 256 px, 0.97 through H.264), its run
+0.07 against 0.04; the ground-truth walk clip 0.94 against 0.11 (benchmarks/results/
+video_to_behaviour_matching*.md, ground_truth.md). ``default_method`` says which applies.
 
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
@@ -40,13 +49,14 @@ import numpy as np
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
 from .kernel import kernel_z
+from .matching import MatchingSample
 from .tracking import WINDOW, Phases, tracking_schedule
 
-METHODS = ("closed_form", "discriminator", "kernel", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "kernel"}
+MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching"}
 
 
 def default_method(domain: str, projector: str) -> str:
@@ -66,6 +76,10 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
             raise ValueError("the kernel method needs dataset_states (samples of rho) and embed (the projector's "
                              "comparison space)")
         return kernel_z(model, states, dataset_states, embed)
+    if method == "matching":
+        if dataset_states is None:
+            raise ValueError("the matching method needs dataset_states (samples of rho)")
+        return MatchingSample.of(model, dataset_states).z(model, states)
     if method == "discriminator":
         if dataset_states is None:
             raise ValueError("the discriminator method needs dataset_states (samples of rho)")

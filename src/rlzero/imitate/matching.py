@@ -1,0 +1,73 @@
+"""Imitation as distribution matching through F: the z whose predicted occupancy is nearest the clip's.
+
+The closed form z = normalise(mean B(s_clip)) is the zero-shot z for the reward "be at the clip's states",
+and nothing checks what pi_z then does: for a still clip, the goal z's of its states earn anything from 5 to
+975 on the quadruped's stand (docs/results.md). FB itself predicts what pi_z does. Its successor measure
+from s is M(s, ds) = F(s, pi_z(s), z)^T B(s') rho(ds'), so the discounted occupancy's density with respect
+to rho is m_z(s') = (1 - gamma) F(s, pi_z(s), z)^T B(s'). Its squared L2(rho) distance from the clip's
+distribution (density e = d clip / d rho) is, up to a constant,
+
+    L(z) = (1 - gamma)^2 F^T C F - 2 (1 - gamma) F^T E_clip[B],    C = E_rho[B B^T],
+
+averaged over starts s at the clip's own states: from where the clip is, pi_z should keep to it. z starts at
+the closed form and follows L's gradient on the sqrt(d) sphere for a fixed number of steps; this is FB-IL's
+distribution-matching imitation (Pirotta et al., 2024), with the FB model's own F and B and no training.
+
+It needs C, one pass of B over the training sample (:class:`MatchingSample`, kept by the pipeline); a request
+then costs ``steps`` passes of the actor and F over the clip's states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..bfm import FBModel
+from ..bfm.networks import project_z
+
+
+@dataclass(frozen=True)
+class MatchingConfig:
+    steps: int = 100
+    lr: float = 0.05  # Adam's step on z, whose norm is sqrt(z_dim)
+
+
+@dataclass
+class MatchingSample:
+    """C = E_rho[B B^T] over the training sample: fixed for one model, so a pipeline keeps one."""
+
+    cov: torch.Tensor  # (z_dim, z_dim)
+
+    @classmethod
+    def of(cls, model: FBModel, dataset_states: np.ndarray) -> MatchingSample:
+        b = torch.from_numpy(model.backward(np.asarray(dataset_states, np.float32)))
+        if len(b) == 0:
+            raise ValueError("distribution matching needs samples of rho, got none")
+        return cls(b.T @ b / len(b))
+
+    def loss(self, model: FBModel, obs: torch.Tensor, z: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """L(z) averaged over the normalised start states ``obs``; ``target`` is E_clip[B]."""
+        zs = project_z(z).expand(len(obs), -1)
+        f = model.forward_map(obs, model.actor(obs, zs), zs).mean(0) * (1 - model.cfg.discount)
+        return ((f @ self.cov) * f).sum(-1).mean() - 2 * (f @ target).mean()
+
+    def z(self, model: FBModel, states: np.ndarray, cfg: MatchingConfig = MatchingConfig()) -> np.ndarray:
+        """The z that imitates ``states``, from the closed form down L's gradient."""
+        s = torch.as_tensor(np.asarray(states, np.float32)).reshape(-1, model.cfg.obs_dim)
+        if len(s) == 0:
+            raise ValueError("distribution matching needs at least one clip state")
+        with torch.no_grad():
+            obs = model.obs_normalizer(s)
+            target = model.backward_map(obs).mean(0)
+        z = project_z(target).clone().requires_grad_(True)
+        opt = torch.optim.Adam([z], lr=cfg.lr)
+        for _ in range(cfg.steps):
+            (grad,) = torch.autograd.grad(self.loss(model, obs, z, target), z)
+            opt.zero_grad()
+            z.grad = grad
+            opt.step()
+            with torch.no_grad():
+                z.copy_(project_z(z))
+        return z.detach().numpy()
