@@ -97,7 +97,7 @@ def markdown(results: dict, args: argparse.Namespace) -> str:
              "`from_video` requests (no picture frames), "
              f"torch on one thread; busy = {args.hogs} processes spinning on the CPU during the requests. "
              f"Targets: <= {TARGETS['idle']:.0f} s idle, <= {TARGETS['busy']:.0f} s busy, for each domain's "
-             "default method (closed form; kernel for the stickman).", "",
+             "default method (closed form; kernel for the stickman, matching for cheetah and quadruped).", "",
              "| domain | frames | load cold / warm s | condition | method | project s | imitate s | **total s** | target |",
              "|---|---|---|---|---|---|---|---|---|"]
     for domain, r in results.items():

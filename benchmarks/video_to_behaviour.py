@@ -40,6 +40,7 @@ from rlzero.evaluate.experts import policy_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.files import atomic_write_text
 from rlzero.imitate import Policy
+from rlzero.imitate.matching import STARTS, MatchingConfig
 from rlzero.pipeline import RLZero
 from rlzero.project.video import h264_round_trip, resize_frames, to_rgb_frames
 
@@ -72,6 +73,10 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
            "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
     runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
+    for starts in args.matching_starts:  # matching's variants, each in its own pipeline (its sample is kept)
+        variant = RLZero.load(domain)
+        variant.matching = MatchingConfig(starts=starts)
+        runs.append((f"state-cnn, matching (starts: {starts})", variant, "matching"))
     if old is not None:
         runs.append(("pixels frame index, discriminator (previous default)", old, "discriminator"))
     for name, pipeline, method in runs:
@@ -108,6 +113,7 @@ def command(domain: str, args: argparse.Namespace) -> str:
     return (f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes {args.episodes} --condition "
             f"{args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
             f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"
+            f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
             f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}")
 
 
@@ -139,6 +145,8 @@ def main() -> None:
     p.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--name", default="video_to_behaviour", help="result file stem (a held-out rerun: its own)")
+    p.add_argument("--matching-starts", nargs="*", choices=STARTS, default=[],
+                   help="also matching with its occupancy starting here (the product's: clip)")
     p.add_argument("--oracle", action="store_true", help="add the clip's true states imitated in closed form")
     p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
     p.add_argument("--ray", action="store_true", help="run the (domain, task) cells as Ray tasks")

@@ -10,7 +10,7 @@ from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
 import torch
 
 from rlzero.imitate.kernel import kernel_reward, kernel_z
-from rlzero.imitate.matching import MatchingConfig, MatchingSample
+from rlzero.imitate.matching import MatchingConfig, MatchingSample, reset_states
 
 from test_grounding import tiny_model
 
@@ -66,6 +66,24 @@ def test_matching_descends_the_occupancy_mismatch_from_the_closed_form():
         infer_z(model, clip, "matching")
     with pytest.raises(ValueError, match="at least one clip state"):
         sample.z(model, clip[:0])
+
+
+def test_matching_can_start_the_occupancy_at_the_environments_resets():
+    model = tiny_model()
+    data = np.random.default_rng(1).normal(size=(200, 24)).astype(np.float32)
+    clip = data[:8]
+    both = MatchingConfig(starts="both", resets=4, steps=5)
+    sample = MatchingSample.of(model, data, both)
+    assert sample.resets.shape == (4, 24) and len(np.unique(sample.resets, axis=0)) == 4
+    np.testing.assert_allclose(sample.resets, reset_states("walker", 4, both.reset_seed))  # seeded
+    z = sample.z(model, clip, both)
+    assert np.isclose(np.linalg.norm(z), np.sqrt(model.cfg.z_dim), rtol=1e-4)
+    assert not np.allclose(z, sample.z(model, clip, MatchingConfig(steps=5)))  # the starts change the answer
+    with pytest.raises(ValueError, match="need reset states"):
+        MatchingSample.of(model, data).z(model, clip, both)
+    with pytest.raises(ValueError, match="starts must be one of"):
+        MatchingConfig(starts="anywhere")
+    assert MatchingConfig.measured("quadruped").starts == "both" and MatchingConfig.measured("walker").starts == "clip"
 
 
 def test_default_method_is_the_measured_one_per_domain_and_projector():

@@ -42,7 +42,7 @@ from .imagine.inference import Imaginer
 from .imagine.mapper import LatentMapper
 from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
 from .imitate.kernel import KernelSample
-from .imitate.matching import MatchingSample
+from .imitate.matching import MatchingConfig, MatchingSample
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language.build import load_mapper
@@ -111,6 +111,7 @@ class RLZero:
         self._bridge: LatentMapper | None = None
         self._kernel: KernelSample | None = None
         self._matching: MatchingSample | None = None
+        self.matching = MatchingConfig.measured(model.domain)  # the matching method's; set before its first request
 
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
@@ -224,7 +225,8 @@ class RLZero:
             z = self.kernel_sample().z(self.projector.embed(np.asarray(projection.states, np.float32)))
             return Policy(self.model, z), {"method": method}
         if method == "matching":
-            return Policy(self.model, self.matching_sample().z(self.model, projection.states)), {"method": method}
+            z = self.matching_sample().z(self.model, projection.states, self.matching)
+            return Policy(self.model, z), {"method": method}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
@@ -246,7 +248,7 @@ class RLZero:
     def matching_sample(self) -> MatchingSample:
         """rho as distribution matching reads it (E_rho[B B^T]), computed on the first matching request and kept."""
         if self._matching is None:
-            self._matching = MatchingSample.of(self.model, self.dataset_states)
+            self._matching = MatchingSample.of(self.model, self.dataset_states, self.matching)
         return self._matching
 
     def imaginer(self) -> Imaginer:

@@ -56,7 +56,8 @@ METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "trac
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching"}
+MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching",
+                    ("quadruped", "state-cnn"): "matching"}
 
 
 def default_method(domain: str, projector: str) -> str:

@@ -9,7 +9,8 @@ distribution (density e = d clip / d rho) is, up to a constant,
 
     L(z) = (1 - gamma)^2 F^T C F - 2 (1 - gamma) F^T E_clip[B],    C = E_rho[B B^T],
 
-averaged over starts s at the clip's own states: from where the clip is, pi_z should keep to it. z starts at
+averaged over starts s at the clip's own states (from where the clip is, pi_z should keep to it), or at the
+environment's resets (where pi_z's episodes begin; ``MatchingConfig.starts``). z starts at
 the closed form and follows L's gradient on the sqrt(d) sphere for a fixed number of steps; this is FB-IL's
 distribution-matching imitation (Pirotta et al., 2024), with the FB model's own F and B and no training.
 
@@ -26,26 +27,53 @@ import torch
 
 from ..bfm import FBModel
 from ..bfm.networks import project_z
+from ..envs import make
+
+
+STARTS = ("clip", "resets", "both")
+#: domains whose measured best start is not the clip (see rlzero.imitate); the rest start at the clip
+MEASURED_STARTS = {"quadruped": "both"}
 
 
 @dataclass(frozen=True)
 class MatchingConfig:
     steps: int = 100
     lr: float = 0.05  # Adam's step on z, whose norm is sqrt(z_dim)
+    starts: str = "clip"  # where the occupancy starts: the clip's states, the environment's resets, or both
+    resets: int = 64
+    reset_seed: int = 900_000  # apart from every evaluation's seeds
+
+    def __post_init__(self) -> None:
+        if self.starts not in STARTS:
+            raise ValueError(f"starts must be one of {', '.join(STARTS)}, got {self.starts!r}")
+
+    @classmethod
+    def measured(cls, domain: str) -> MatchingConfig:
+        """The settings measured best for ``domain``: where its occupancy starts."""
+        return cls(starts=MEASURED_STARTS.get(domain, "clip"))
+
+
+def reset_states(domain: str, n: int, seed: int) -> np.ndarray:
+    """(n, state_dim) states the environment starts episodes in: one seeded env, reset n times."""
+    env = make(domain, seed=seed)
+    return np.stack([env.reset() for _ in range(n)]).astype(np.float32)
 
 
 @dataclass
 class MatchingSample:
-    """C = E_rho[B B^T] over the training sample: fixed for one model, so a pipeline keeps one."""
+    """C = E_rho[B B^T] over the training sample, and the reset states where starts need them: both fixed for
+    one model and config, so a pipeline keeps one."""
 
     cov: torch.Tensor  # (z_dim, z_dim)
+    resets: np.ndarray | None = None  # (n, obs_dim) raw states
 
     @classmethod
-    def of(cls, model: FBModel, dataset_states: np.ndarray) -> MatchingSample:
+    def of(cls, model: FBModel, dataset_states: np.ndarray, cfg: MatchingConfig = MatchingConfig()) -> MatchingSample:
         b = torch.from_numpy(model.backward(np.asarray(dataset_states, np.float32)))
         if len(b) == 0:
             raise ValueError("distribution matching needs samples of rho, got none")
-        return cls(b.T @ b / len(b))
+        resets = None if cfg.starts == "clip" else reset_states(model.domain, cfg.resets, cfg.reset_seed)
+        return cls(b.T @ b / len(b), resets)
 
     def loss(self, model: FBModel, obs: torch.Tensor, z: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """L(z) averaged over the normalised start states ``obs``; ``target`` is E_clip[B]."""
@@ -58,9 +86,14 @@ class MatchingSample:
         s = torch.as_tensor(np.asarray(states, np.float32)).reshape(-1, model.cfg.obs_dim)
         if len(s) == 0:
             raise ValueError("distribution matching needs at least one clip state")
+        if cfg.starts != "clip" and self.resets is None:
+            raise ValueError(f"starts {cfg.starts!r} need reset states: build the sample with the same config")
+        starts = {"clip": s, "resets": self.resets, "both": None}[cfg.starts]
+        if starts is None:
+            starts = np.concatenate([self.resets, s.numpy()])
         with torch.no_grad():
-            obs = model.obs_normalizer(s)
-            target = model.backward_map(obs).mean(0)
+            target = model.backward_map(model.obs_normalizer(s)).mean(0)
+            obs = model.obs_normalizer(torch.as_tensor(starts, dtype=torch.float32))
         z = project_z(target).clone().requires_grad_(True)
         opt = torch.optim.Adam([z], lr=cfg.lr)
         for _ in range(cfg.steps):
