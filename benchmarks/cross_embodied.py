@@ -22,7 +22,8 @@ stickman's 40 Hz. Held out of every choice: the clips of test2.bvh, test_freebvh
 
 The product's pose path gets the true keypoints (``PoseIndex.project_keypoints``, confidence 1): this
 measures projection and imitation, not MediaPipe, whose errors on people cannot be measured without
-their true keypoints and a rendered person. Methods: pose + closed form, kernel, tracking or search, a random z.
+their true keypoints and a rendered person. Methods: pose + closed form, kernel, matching, tracking or
+search, a random z.
 Judge: :mod:`rlzero.evaluate.pose_judge` over all clips, another clip of the same motion (two walks)
 not counted against the true one; and for the walks, the stickman walk return against reward inference's.
 
@@ -234,7 +235,8 @@ def main() -> None:
     z_walk = base.model.reward_inference(inference.states, inference.rewards["walk"])
     walk_reference = Policy(base.model, z_walk).rollout(task="walk", episodes=args.episodes, seed=args.seed).mean
     rng = np.random.default_rng(args.seed)
-    methods = [f"{f}, {m}" for f in FEATURES for m in ("closed_form", "kernel", "tracking", "search")] + ["random z"]
+    methods = [f"{f}, {m}" for f in FEATURES for m in ("closed_form", "kernel", "matching", "tracking", "search")]
+    methods.append("random z")
     keypoints: dict[str, list] = {m: [] for m in [*methods, *(f"{f}, projection" for f in FEATURES)]}
     shown: dict[str, list] = {m: [] for m in methods}
     rows = []

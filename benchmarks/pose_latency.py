@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from request_latency import _spin
+
 from rlzero.data.render import render_physics
 from rlzero.encoders.pose import usable_cores
 from rlzero.files import atomic_write_text

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
 from _results import with_kept_domains
+
 from rlzero.artifacts import bfm_dir, index_dir
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS

@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
+from test_grounding import tiny_model
 
 from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
-import torch
-
 from rlzero.imitate.kernel import kernel_reward, kernel_z
 from rlzero.imitate.matching import MatchingConfig, MatchingSample, reset_states
-
-from test_grounding import tiny_model
 
 
 def test_kernel_reward_is_the_clips_mean_similarity():

@@ -29,7 +29,6 @@ from ..bfm import FBModel
 from ..bfm.networks import project_z
 from ..envs import make
 
-
 STARTS = ("clip", "resets", "both")
 #: domains whose measured best start is not the clip (see rlzero.imitate); the rest start at the clip
 MEASURED_STARTS = {"quadruped": "both"}
