@@ -20,6 +20,7 @@ then costs ``steps`` passes of the actor and F over the clip's states.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,7 @@ from ..bfm.networks import project_z
 from ..envs import make
 
 STARTS = ("clip", "resets", "both")
+ADAM_BETAS, ADAM_EPS = (0.9, 0.999), 1e-8  # torch.optim.Adam's defaults
 #: domains whose measured best start is not the clip (see rlzero.imitate); the rest start at the clip
 MEASURED_STARTS = {"quadruped": "both"}
 
@@ -87,19 +89,19 @@ class MatchingSample:
             raise ValueError("distribution matching needs at least one clip state")
         if cfg.starts != "clip" and self.resets is None:
             raise ValueError(f"starts {cfg.starts!r} need reset states: build the sample with the same config")
-        starts = {"clip": s, "resets": self.resets, "both": None}[cfg.starts]
-        if starts is None:
-            starts = np.concatenate([self.resets, s.numpy()])
+        starts = {"clip": [s.numpy()], "resets": [self.resets], "both": [self.resets, s.numpy()]}[cfg.starts]
         with torch.no_grad():
             target = model.backward_map(model.obs_normalizer(s)).mean(0)
-            obs = model.obs_normalizer(torch.as_tensor(starts, dtype=torch.float32))
+            obs = model.obs_normalizer(torch.from_numpy(np.concatenate(starts)))
         z = project_z(target).clone().requires_grad_(True)
-        opt = torch.optim.Adam([z], lr=cfg.lr)
-        for _ in range(cfg.steps):
+        # Adam's update, written out: torch.optim imports torch._dynamo on first use, 1.3 s of a request
+        m, v = torch.zeros_like(z), torch.zeros_like(z)
+        for t in range(1, cfg.steps + 1):
             (grad,) = torch.autograd.grad(self.loss(model, obs, z, target), z)
-            opt.zero_grad()
-            z.grad = grad
-            opt.step()
             with torch.no_grad():
+                m.lerp_(grad, 1 - ADAM_BETAS[0])
+                v.mul_(ADAM_BETAS[1]).addcmul_(grad, grad, value=1 - ADAM_BETAS[1])
+                denom = (v.sqrt() / math.sqrt(1 - ADAM_BETAS[1] ** t)).add_(ADAM_EPS)
+                z.addcdiv_(m, denom, value=-cfg.lr / (1 - ADAM_BETAS[0] ** t))
                 z.copy_(project_z(z))
         return z.detach().numpy()
