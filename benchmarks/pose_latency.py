@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from request_latency import _spin
 
+from request_latency import _spin
 from rlzero.data.render import render_physics
 from rlzero.encoders.pose import usable_cores
 from rlzero.files import atomic_write_text
@@ -97,9 +97,10 @@ def main() -> None:
              f"`{result['command']}`: {len(frames)} frames, {source}, median of {args.repeats} warm requests, "
              f"torch on one thread; busy = {args.hogs} processes spinning. MediaPipe reads the clip in consecutive "
              "parts, one per usable core, in parallel threads (the default), or in one thread, side by side in "
-             "one run. `RLZero.load` cold {cold:.2f} s, warm {warm:.2f} s (the grounding states' keypoints "
+             f"one run. `RLZero.load` cold {cold:.2f} s, warm {warm:.2f} s (the grounding states' keypoints "
              f"are computed at load). Target: <= {TARGET_S:.0f} s warm.", "",
-             "| condition, MediaPipe | project s (MediaPipe + search) | imitate s | **total s** | detection rate | target |",
+             "| condition, MediaPipe | project s (MediaPipe + search) | imitate s | **total s** | detection rate "
+             "| target |",
              "|---|---|---|---|---|---|"]
     for name, c in result["conditions"].items():
         lines.append(f"| {name} | {c['project_s']:.2f} | {c['imitate_s']:.3f} | **{c['total_s']:.2f}** | "

@@ -16,6 +16,7 @@ discriminator, search), and, where a frame index is committed, the previous defa
 discriminator).
 
     python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64] [--ray]
+        [--methods closed_form matching ...] [--matching-starts resets both]
 
 ``--ray`` runs the (domain, task) cells as Ray tasks, one CPU each (``--ray-address`` or
 ``RLZERO_RAY_ADDRESS`` for a cluster).
@@ -31,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from _results import with_kept_domains
 
+from _results import with_kept_domains
 from rlzero.artifacts import bfm_dir, index_dir
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS

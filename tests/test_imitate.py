@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from test_grounding import tiny_model
 
 from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
 from rlzero.imitate.kernel import kernel_reward, kernel_z
 from rlzero.imitate.matching import MatchingConfig, MatchingSample, reset_states
+
+from test_grounding import tiny_model
 
 
 def test_kernel_reward_is_the_clips_mean_similarity():
@@ -88,5 +89,5 @@ def test_default_method_is_the_measured_one_per_domain_and_projector():
     assert default_method("stickman", "state-cnn") == "kernel"
     assert default_method("stickman", "pose") == DEFAULT_METHOD  # the pose path was not measured with it
     assert default_method("walker", "state-cnn") == DEFAULT_METHOD == "closed_form"
-    assert default_method("cheetah", "state-cnn") == "matching"
+    assert default_method("cheetah", "state-cnn") == default_method("quadruped", "state-cnn") == "matching"
     assert "kernel" in METHODS

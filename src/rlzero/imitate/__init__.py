@@ -32,7 +32,11 @@ against the closed form's 0.245 (walk 0.09 / 1.10 against 0.83 / 0.09), while it
 any return of it, was the kernel's: a lead of 0.05 on the development clips. Held out (seed 3000) the cheetah's
 walk earned 0.94 against 0.10 (1.02 at dm_control's default quality at 256 px, 0.97 through H.264), its run
 0.07 against 0.04; the ground-truth walk clip 0.94 against 0.11 (benchmarks/results/
-video_to_behaviour_matching*.md, ground_truth.md). ``default_method`` says which applies.
+video_to_behaviour_matching*.md, ground_truth.md). A second rule, written before its runs, asked where the
+occupancy should start: at the clip's states, at the environment's resets, or both. The quadruped took
+matching from both (dev 0.78 against the closed form's 0.68; held out 0.51 against 0.37; its ground-truth
+stand 0.58 against 0.30, walk 0.81 against 0.92); no other domain changed. ``default_method`` says which
+method applies, ``MatchingConfig.measured`` where matching starts.
 
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
@@ -49,7 +53,7 @@ import numpy as np
 from ..bfm import FBModel
 from ..evaluate.rollout import Rollouts, rollout
 from .kernel import kernel_z
-from .matching import MatchingSample
+from .matching import MatchingConfig, MatchingSample
 from .tracking import WINDOW, Phases, tracking_schedule
 
 METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "tracking")
@@ -80,7 +84,8 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
     if method == "matching":
         if dataset_states is None:
             raise ValueError("the matching method needs dataset_states (samples of rho)")
-        return MatchingSample.of(model, dataset_states).z(model, states)
+        cfg = MatchingConfig.measured(model.domain)
+        return MatchingSample.of(model, dataset_states, cfg).z(model, states, cfg)
     if method == "discriminator":
         if dataset_states is None:
             raise ValueError("the discriminator method needs dataset_states (samples of rho)")

@@ -14,8 +14,9 @@ environment's resets (where pi_z's episodes begin; ``MatchingConfig.starts``). z
 the closed form and follows L's gradient on the sqrt(d) sphere for a fixed number of steps; this is FB-IL's
 distribution-matching imitation (Pirotta et al., 2024), with the FB model's own F and B and no training.
 
-It needs C, one pass of B over the training sample (:class:`MatchingSample`, kept by the pipeline); a request
-then costs ``steps`` passes of the actor and F over the clip's states.
+It needs C, one pass of B over the training sample, and for starts at resets 64 reset states
+(:class:`MatchingSample`, kept by the pipeline); a request then costs ``steps`` passes of the actor and F, and
+their gradients, over the starts: 0.3 s on cheetah and 0.5 s on quadruped, on one idle core.
 """
 
 from __future__ import annotations
