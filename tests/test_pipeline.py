@@ -126,7 +126,8 @@ def test_matching_keeps_rho_between_requests(artefacts, monkeypatch):
     rz = RLZero.load("walker")
     first = rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False)
     sample = rz.matching_sample()
-    assert rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False).imitation["method"] == "matching"
+    again = rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False)
+    assert again.imitation == {"method": "matching", "starts": "clip"}  # the summary says where it started
     assert rz.matching_sample() is sample
     one_off = MatchingSample.of(rz.model, rz.dataset_states).z(rz.model, first.projection.states)
     np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)

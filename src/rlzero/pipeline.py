@@ -226,7 +226,7 @@ class RLZero:
             return Policy(self.model, z), {"method": method}
         if method == "matching":
             z = self.matching_sample().z(self.model, projection.states, self.matching)
-            return Policy(self.model, z), {"method": method}
+            return Policy(self.model, z), {"method": method, "starts": self.matching.starts}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
