@@ -105,32 +105,25 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
     assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
-def test_kernel_imitation_keeps_rho_between_requests(artefacts, monkeypatch):
-    from rlzero.imitate.kernel import kernel_z
+@pytest.mark.parametrize("method", ["kernel", "matching"])
+def test_imitation_keeps_what_it_reads_of_rho_between_requests(artefacts, monkeypatch, method):
+    from rlzero.imitate import infer_z
 
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
     rz = RLZero.load("walker")
-    first = rz.from_video(artefacts / "clip.mp4", method="kernel", with_frames=False)
-    sample = rz.kernel_sample()
-    second = rz.from_video(artefacts / "clip.mp4", method="kernel", with_frames=False)
-    assert rz.kernel_sample() is sample and len(sample.embedded) == len(rz.dataset_states)
+    kept = {"kernel": rz.kernel_sample, "matching": rz.matching_sample}[method]
+    first = rz.from_video(artefacts / "clip.mp4", method=method, with_frames=False)
+    sample = kept()
+    second = rz.from_video(artefacts / "clip.mp4", method=method, with_frames=False)
+    assert kept() is sample
+    if method == "kernel":  # the whole training sample, embedded once
+        assert len(sample.embedded) == len(rz.dataset_states)
     np.testing.assert_allclose(second.z, first.z)
-    one_off = kernel_z(rz.model, first.projection.states, rz.dataset_states, rz.projector.embed)
+    one_off = infer_z(rz.model, first.projection.states, method, rz.dataset_states, rz.projector.embed)
     np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)
-
-
-def test_matching_keeps_rho_between_requests(artefacts, monkeypatch):
-    from rlzero.imitate.matching import MatchingSample
-
-    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
-    rz = RLZero.load("walker")
-    first = rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False)
-    sample = rz.matching_sample()
-    again = rz.from_video(artefacts / "clip.mp4", method="matching", with_frames=False)
-    assert again.imitation == {"method": "matching", "starts": "clip"}  # the summary says where it started
-    assert rz.matching_sample() is sample
-    one_off = MatchingSample.of(rz.model, rz.dataset_states).z(rz.model, first.projection.states)
-    np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)
+    # the summary says how: matching also where its occupancy started
+    expected = {"method": method, **({"starts": "clip"} if method == "matching" else {})}
+    assert second.imitation == expected
 
 
 def test_a_collapsed_projection_is_flagged_unless_the_clip_is_still():
