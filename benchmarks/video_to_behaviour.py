@@ -16,7 +16,7 @@ discriminator, search), and, where a frame index is committed, the previous defa
 discriminator).
 
     python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64] [--ray]
-        [--methods closed_form matching ...] [--matching-starts resets both]
+        [--methods closed_form matching ...] [--matching-starts resets both] [--matching-variant steps=50 lr=0.1]
 
 ``--ray`` runs the (domain, task) cells as Ray tasks, one CPU each (``--ray-address`` or
 ``RLZERO_RAY_ADDRESS`` for a cluster).
@@ -25,6 +25,7 @@ discriminator).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import time
@@ -74,10 +75,11 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
            "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
     runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
-    for starts in args.matching_starts:  # matching's variants, each in its own pipeline (its sample is kept)
-        variant = RLZero.load(domain)
-        variant.matching = MatchingConfig(starts=starts)
-        runs.append((f"state-cnn, matching (starts: {starts})", variant, "matching"))
+    for change in [{"starts": s} for s in args.matching_starts] + args.matching_variant:
+        variant = RLZero.load(domain)  # each variant in its own pipeline, since a pipeline keeps its sample
+        variant.matching = dataclasses.replace(MatchingConfig.measured(domain), **change)
+        label = ", ".join(f"{k}: {v}" for k, v in change.items())
+        runs.append((f"state-cnn, matching ({label})", variant, "matching"))
     if old is not None:
         runs.append(("pixels frame index, discriminator (previous default)", old, "discriminator"))
     for name, pipeline, method in runs:
@@ -110,11 +112,28 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     return row
 
 
+def matching_change(text: str) -> dict:
+    """'steps=50,lr=0.1' -> {'steps': 50, 'lr': 0.1}: fields of MatchingConfig, each of its own type."""
+    types = {f.name: type(getattr(MatchingConfig(), f.name)) for f in dataclasses.fields(MatchingConfig)}
+    change = {}
+    for item in text.split(","):
+        key, _, value = item.partition("=")
+        if key not in types or not value:
+            raise argparse.ArgumentTypeError(f"{item!r}: expected field=value, field one of {', '.join(types)}")
+        change[key] = types[key](value)
+    try:
+        dataclasses.replace(MatchingConfig(), **change)  # its own checks, before any work
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+    return change
+
+
 def command(domain: str, args: argparse.Namespace) -> str:
     return (f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes {args.episodes} --condition "
             f"{args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
             f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"
             f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
+            f"{' --matching-variant ' + ' '.join(args.matching_variant_text) if args.matching_variant else ''}"
             f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}")
 
 
@@ -148,12 +167,15 @@ def main() -> None:
     p.add_argument("--name", default="video_to_behaviour", help="result file stem (a held-out rerun: its own)")
     p.add_argument("--matching-starts", nargs="*", choices=STARTS, default=[],
                    help="also matching with its occupancy starting here (the product's: clip)")
+    p.add_argument("--matching-variant", nargs="*", type=matching_change, default=[],
+                   help="also matching with these settings changed from the domain's, e.g. steps=50 lr=0.1,steps=200")
     p.add_argument("--oracle", action="store_true", help="add the clip's true states imitated in closed form")
     p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
     p.add_argument("--ray", action="store_true", help="run the (domain, task) cells as Ray tasks")
     p.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"), help="a running Ray cluster")
     p.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")
     args = p.parse_args()
+    args.matching_variant_text = [",".join(f"{k}={v}" for k, v in c.items()) for c in args.matching_variant]
     torch.set_num_threads(1)
     cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])]
     if args.ray or args.ray_address:
