@@ -129,11 +129,12 @@ def matching_change(text: str) -> dict:
 
 
 def command(domain: str, args: argparse.Namespace) -> str:
+    variants = [",".join(f"{k}={v}" for k, v in change.items()) for change in args.matching_variant]
     return (f"python benchmarks/video_to_behaviour.py --domains {domain} --episodes {args.episodes} --condition "
             f"{args.condition} --seed {args.seed} --methods {' '.join(args.methods)}"
             f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"
             f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
-            f"{' --matching-variant ' + ' '.join(args.matching_variant_text) if args.matching_variant else ''}"
+            f"{' --matching-variant ' + ' '.join(variants) if variants else ''}"
             f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}")
 
 
@@ -175,7 +176,6 @@ def main() -> None:
     p.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"), help="a running Ray cluster")
     p.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")
     args = p.parse_args()
-    args.matching_variant_text = [",".join(f"{k}={v}" for k, v in c.items()) for c in args.matching_variant]
     torch.set_num_threads(1)
     cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])]
     if args.ray or args.ray_address:
