@@ -188,3 +188,34 @@ def test_frame_stacks_with_a_gap_reach_further_back():
     frames = torch.arange(10.0).view(10, 1, 1, 1).expand(10, 3, 2, 2)
     stacks = stack_frames(frames, 3, gap=4)
     np.testing.assert_array_equal(stacks[[0, 5, 9], ::3, 0, 0].numpy(), [[0, 0, 0], [0, 1, 5], [1, 5, 9]])
+
+
+def test_cluster_balanced_weights_give_a_rare_kind_of_state_its_share():
+    from rlzero.data.balance import cluster_balanced_weights
+
+    rng = np.random.default_rng(0)
+    common = rng.normal(0, 0.1, size=(950, 3))
+    rare = rng.normal(5, 0.1, size=(50, 3))  # 5% of the steps
+    w = cluster_balanced_weights(np.concatenate([common, rare]), clusters=2)
+    assert w.min() > 0 and w.sum() == pytest.approx(1.0)
+    assert w[950:].sum() == pytest.approx(0.5, abs=1e-6)  # one of two clusters: half the draws
+    with pytest.raises(ValueError, match="clusters"):
+        cluster_balanced_weights(common, clusters=0)
+    with pytest.raises(ValueError, match="non-empty"):
+        cluster_balanced_weights(np.zeros((0, 3)), clusters=1)
+
+
+def test_balanced_goals_and_segments_change_the_draws_and_stay_seeded(rollouts, tmp_path):
+    goals = np.random.default_rng(0).normal(size=(50, 24)).astype(np.float32)
+    cfg = GroundingConfig(episodes=3, z_every=100, batch=3, seed=1, goal_balance=4)
+    balanced = roll_out(tiny_model(), cfg, goals)
+    assert not np.array_equal(balanced.z, rollouts.z)  # the goal draws moved
+    np.testing.assert_array_equal(roll_out(tiny_model(), cfg, goals).z, balanced.z)
+    train = TrainConfig(segments=4, segment_length=20, steps=2, batch=8, holdout=0.34, balance=3,
+                        mix=RenderMix(default_quality=0.0, sizes=(64,)))
+    train_state_encoder(rollouts, train, tmp_path / "run", progress=False)
+    import json
+
+    starts = np.array(json.loads((tmp_path / "run" / "frames.json").read_text())["starts"])
+    steps = starts % 1000
+    assert len(starts) == 4 and (steps <= 1000 - 20).all()  # every segment inside its episode

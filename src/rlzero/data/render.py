@@ -20,10 +20,13 @@ from ..envs import make
 from .store import Dataset
 
 
-def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True) -> np.ndarray:
+def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True,
+                   env=None) -> np.ndarray:
     """Frames (N, size, size, 3) for stored physics states of ``domain``; ``fast_rendering=False`` renders
-    at dm_control's default quality (shadows, multisampling), as a user's own clip would be."""
-    env = make(domain, fast_rendering=fast_rendering)
+    at dm_control's default quality (shadows, multisampling), as a user's own clip would be. ``env``: an
+    environment of ``domain`` made with that ``fast_rendering`` to reuse (making one and its first frame
+    cost ~1-2 s, as much as 20 frames)."""
+    env = env if env is not None else make(domain, fast_rendering=fast_rendering)
     frames = np.empty((len(physics), size, size, 3), np.uint8)
     for i, ps in enumerate(physics):
         env.set_physics_state(ps)

@@ -20,7 +20,9 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..data.balance import cluster_balanced_weights
 from ..data.render import render_physics
+from ..envs import make
 from ..files import atomic_path, atomic_write_text
 from .base import resize_batch
 from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
@@ -54,6 +56,7 @@ class TrainConfig:
     stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
     pool: int = 0  # the encoder's ``pool``
+    balance: int = 0  # >0: segments centred on steps drawn evenly over this many state clusters, not uniformly
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
@@ -65,10 +68,13 @@ def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length
     rng = np.random.default_rng(seed)
     out = np.empty((len(starts), length, size, size, 3), np.uint8)
     settings = []
+    envs: dict[str, object] = {}  # one per quality, reused
     for i, start in enumerate(starts):
         quality = "default" if rng.random() < mix.default_quality else "fast"
         source = int(rng.choice(mix.sizes))
-        frames = render_physics(domain, physics[start : start + length], source, quality == "fast")
+        if quality not in envs:
+            envs[quality] = make(domain, fast_rendering=quality == "fast")
+        frames = render_physics(domain, physics[start : start + length], source, quality == "fast", envs[quality])
         setting = {"quality": quality, "size": source}
         if mix.h264 > 0 and rng.random() < mix.h264:  # drawn only when asked: the other settings stay as they were
             setting["h264"] = round(float(rng.uniform(2, 8)), 1)
@@ -111,8 +117,15 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     length = int(rollouts.step.max()) + 1
     episodes = np.unique(rollouts.episode)
     held_episodes = rng.choice(episodes, size=max(1, int(round(cfg.holdout * len(episodes)))), replace=False)
-    chosen = rng.choice(episodes, size=cfg.segments, replace=cfg.segments > len(episodes))
-    starts = chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen))
+    if cfg.balance:  # a segment around each drawn step, kept inside its episode
+        centre = rng.choice(len(rollouts.states), cfg.segments, p=cluster_balanced_weights(rollouts.states, cfg.balance,
+                                                                                          cfg.seed))
+        chosen = rollouts.episode[centre].astype(np.int64)
+        offset = np.clip(rollouts.step[centre] - cfg.segment_length // 2, 0, length - cfg.segment_length)
+        starts = chosen * length + offset
+    else:
+        chosen = rng.choice(episodes, size=cfg.segments, replace=cfg.segments > len(episodes))
+        starts = chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen))
     order = np.lexsort((starts,))
     chosen, starts = chosen[order], starts[order]
     cache, cache_meta = out / "frames.npy", out / "frames.json"

@@ -151,6 +151,9 @@ def ground(
     stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
     size: int = typer.Option(64, help="the encoder's input side in pixels"),
     pool: int = typer.Option(0, help="average-pool the encoder's conv features to pool x pool (0: no pooling)"),
+    goal_balance: int = typer.Option(0, help="draw goal states evenly over this many state clusters (0: uniformly)"),
+    balance: int = typer.Option(0, help="draw the encoder's segments evenly over this many state clusters "
+                                        "(0: uniformly)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -168,15 +171,17 @@ def ground(
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
+    if min(goal_balance, balance) < 0:
+        fail(f"--goal-balance and --balance must be 0 or a number of clusters, got {goal_balance} and {balance}")
     if size < 32 or pool < 0 or max_minutes <= 0:
         fail(f"--size must be at least 32 px, --pool at least 0 and --max-minutes positive, got {size}, {pool} "
              f"and {max_minutes:g}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
-                          cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed),
+                          cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed, goal_balance=goal_balance),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
-                                            stack_gap=stack_gap, size=size, pool=pool,
+                                            stack_gap=stack_gap, size=size, pool=pool, balance=balance,
                                             max_minutes=max_minutes),
                           stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)

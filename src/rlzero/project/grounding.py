@@ -30,6 +30,7 @@ from safetensors import SafetensorError
 from safetensors.numpy import load_file
 
 from ..bfm import FBModel
+from ..data.balance import cluster_balanced_weights
 from ..encoders.state_cnn import StateEncoder
 from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
 from ..envs import get_domain, make
@@ -47,13 +48,16 @@ class GroundingError(RuntimeError):
 
 @dataclass(frozen=True)
 class GroundingConfig:
-    """How a set is rolled out: ``episodes`` of 1000 steps, z switched every ``z_every`` steps."""
+    """How a set is rolled out: ``episodes`` of 1000 steps, z switched every ``z_every`` steps.
+    ``goal_balance`` > 0 draws goal states evenly over that many clusters of the training sample
+    (:mod:`rlzero.data.balance`) rather than uniformly over its steps."""
 
     episodes: int = 200
     z_every: int = 250
     goal_fraction: float = 0.5
     batch: int = 50
     seed: int = 0
+    goal_balance: int = 0
 
 
 @dataclass
@@ -76,6 +80,7 @@ def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, prog
     gen = torch.Generator().manual_seed(cfg.seed)
     length = get_domain(domain).spec.episode_length
     goal_b = model.project_z(model.backward(goal_states))
+    goal_p = cluster_balanced_weights(goal_states, cfg.goal_balance, cfg.seed) if cfg.goal_balance else None
     out: dict[str, list[np.ndarray]] = {"states": [], "physics": [], "episode": [], "step": [], "segment": []}
     z_table: list[np.ndarray] = []
     for first in range(0, cfg.episodes, cfg.batch):
@@ -87,7 +92,10 @@ def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, prog
             if t % cfg.z_every == 0:
                 goal = rng.random(n) < cfg.goal_fraction
                 z = model.sample_z(n, gen)
-                z[goal] = goal_b[rng.integers(len(goal_b), size=int(goal.sum()))]
+                n_goal = int(goal.sum())
+                pick = rng.integers(len(goal_b), size=n_goal) if goal_p is None else rng.choice(len(goal_b), n_goal,
+                                                                                                p=goal_p)
+                z[goal] = goal_b[pick]
                 segment = np.arange(len(z_table), len(z_table) + n, dtype=np.int32)
                 z_table.extend(z)
             out["states"].append(state)
