@@ -38,6 +38,11 @@ matching from both (dev 0.78 against the closed form's 0.68; held out 0.51 again
 stand 0.58 against 0.30, walk 0.81 against 0.92); no other domain changed. ``default_method`` says which
 method applies, ``MatchingConfig.measured`` where matching starts.
 
+Session 20 replaced the quadruped's state encoder (trained on segments drawn evenly over state clusters) and
+decided its method again on fresh clips (seeds 5000, 7000, 9000), since 4 development cells had proved too
+few to tell these settings apart: with the new encoder the closed form led, 0.81 against the old default's
+0.72 (matching 0.79); on fresh held-out clips 0.67 against 0.45. So the quadruped is back on the closed form.
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -60,8 +65,7 @@ METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "trac
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching",
-                    ("quadruped", "state-cnn"): "matching"}
+MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching"}
 
 
 def default_method(domain: str, projector: str) -> str:
