@@ -31,6 +31,7 @@ from rlzero.evaluate.rollout import rollout
 from rlzero.files import atomic_write_text
 from rlzero.imitate import METHODS, default_method
 from rlzero.pipeline import RLZero
+from rlzero.project.state_index import ENCODER_NAME as STATE_CNN
 from rlzero.project import load_video
 
 RESULTS = Path(__file__).parent / "results"
@@ -97,11 +98,11 @@ def markdown(results: dict, args: argparse.Namespace) -> str:
              "`from_video` requests (no picture frames), "
              f"torch on one thread; busy = {args.hogs} processes spinning on the CPU during the requests. "
              f"Targets: <= {TARGETS['idle']:.0f} s idle, <= {TARGETS['busy']:.0f} s busy, for each domain's "
-             "default method (closed form; kernel for the stickman, matching for cheetah and quadruped).", "",
+             f"default method ({', '.join(f'{d}: {default_method(d, STATE_CNN)}' for d in results)}).", "",
              "| domain | frames | load cold / warm s | condition | method | project s | imitate s | **total s** | target |",
              "|---|---|---|---|---|---|---|---|---|"]
     for domain, r in results.items():
-        default = default_method(domain, "state-cnn")
+        default = default_method(domain, STATE_CNN)
         for condition, c in r["conditions"].items():
             for method in args.methods:
                 m = c[method]

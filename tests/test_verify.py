@@ -25,3 +25,18 @@ def test_verify_names_the_damaged_file_and_exits_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rlzero.cli", "verify", str(tmp_path / "nothing")],
                        capture_output=True, text=True)
     assert (r.returncode, r.stderr) == (2, f"error: {tmp_path / 'nothing'} is not a folder\n")
+
+
+def test_a_caption_library_cut_from_another_grounding_set_fails(tmp_path):
+    import shutil
+
+    from rlzero.artifacts import REPO_ARTIFACTS
+
+    walker = tmp_path / "walker"
+    for part in ("grounding", "language/grounding"):
+        shutil.copytree(REPO_ARTIFACTS / "walker" / part, walker / part)
+    library = walker / "language" / "grounding"
+    assert {f: problem for f, _, problem in verify(tmp_path)}[library] == ""
+    shutil.rmtree(walker / "grounding")
+    shutil.copytree(REPO_ARTIFACTS / "stickman" / "grounding", walker / "grounding")  # a rebuilt set, in effect
+    assert "was cut from another grounding set" in {f: problem for f, _, problem in verify(tmp_path)}[library]

@@ -55,10 +55,14 @@ def _grounding(folder: Path) -> str:
 
 
 def _captions(folder: Path) -> str:
+    """A library of grounding windows is also checked against the grounding set beside it (``<domain>/grounding``
+    for ``<domain>/language/grounding``): it stores row numbers into that set, so a rebuilt set breaks it."""
     from .language.library import CaptionLibrary, LanguageError
+    from .project.grounding import META_FILE
 
+    beside = folder.parent.parent / "grounding"
     try:
-        library = CaptionLibrary.load(folder)
+        library = CaptionLibrary.load(folder, grounding_folder=beside if (beside / META_FILE).is_file() else None)
     except LanguageError as exc:
         raise VerifyError(str(exc)) from exc
     return f"caption library ({library.kind}) of {len(library.clip_captions):,} clips"
