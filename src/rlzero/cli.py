@@ -358,7 +358,7 @@ def imitate(
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
     method: str = typer.Option(None, help="default: the measured best for the domain and encoder (kernel for the "
-                               "stickman's state encoder, matching for the cheetah's and quadruped's, else "
+                               "stickman's state encoder, matching for the cheetah's, else "
                                "closed_form; why: rlzero.imitate); closed_form (the paper's), discriminator "
                                "(Theorem 1), kernel (reward inference on the clip's kernel density), matching "
                                "(the z whose occupancy F predicts nearest the clip's), search (candidate z's tried "
