@@ -31,8 +31,8 @@ from rlzero.evaluate.rollout import rollout
 from rlzero.files import atomic_write_text
 from rlzero.imitate import METHODS, default_method
 from rlzero.pipeline import RLZero
-from rlzero.project.state_index import ENCODER_NAME as STATE_CNN
 from rlzero.project import load_video
+from rlzero.project.state_index import ENCODER_NAME as STATE_CNN
 
 RESULTS = Path(__file__).parent / "results"
 TARGETS = {"idle": 1.0, "busy": 2.0}

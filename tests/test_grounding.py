@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -214,8 +216,6 @@ def test_balanced_goals_and_segments_change_the_draws_and_stay_seeded(rollouts, 
     train = TrainConfig(segments=4, segment_length=20, steps=2, batch=8, holdout=0.34, balance=3,
                         mix=RenderMix(default_quality=0.0, sizes=(64,)))
     train_state_encoder(rollouts, train, tmp_path / "run", progress=False)
-    import json
-
     starts = np.array(json.loads((tmp_path / "run" / "frames.json").read_text())["starts"])
     steps = starts % 1000
     assert len(starts) == 4 and (steps <= 1000 - 20).all()  # every segment inside its episode

@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ..envs import make
+from ..envs import Env, make
 from .store import Dataset
 
 
 def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True,
-                   env=None) -> np.ndarray:
+                   env: Env | None = None) -> np.ndarray:
     """Frames (N, size, size, 3) for stored physics states of ``domain``; ``fast_rendering=False`` renders
     at dm_control's default quality (shadows, multisampling), as a user's own clip would be. ``env``: an
     environment of ``domain`` made with that ``fast_rendering`` to reuse (making one and its first frame

@@ -22,7 +22,7 @@ import torch.nn.functional as F
 
 from ..data.balance import cluster_balanced_weights
 from ..data.render import render_physics
-from ..envs import make
+from ..envs import Env, make
 from ..files import atomic_path, atomic_write_text
 from .base import resize_batch
 from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
@@ -68,7 +68,7 @@ def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length
     rng = np.random.default_rng(seed)
     out = np.empty((len(starts), length, size, size, 3), np.uint8)
     settings = []
-    envs: dict[str, object] = {}  # one per quality, reused
+    envs: dict[str, Env] = {}  # one per quality, reused
     for i, start in enumerate(starts):
         quality = "default" if rng.random() < mix.default_quality else "fast"
         source = int(rng.choice(mix.sizes))
