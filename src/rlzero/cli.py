@@ -13,7 +13,7 @@ import typer  # noqa: E402
 
 from .cli_common import fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
-from .imitate import IMAGINED_METHOD  # noqa: E402
+from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, MEASURED_METHODS  # noqa: E402
 
 app = typer.Typer(
     help="Zero-shot policies from language or video: imagine -> project -> imitate on a Forward-Backward model.",
@@ -357,12 +357,12 @@ def imitate(
     domain: str = typer.Option(...),
     out: Path = typer.Option(Path("outputs/imitate"), help="folder for the pictures, videos and summary"),
     task: str = typer.Option(None, help="also report the ground-truth return of this task"),
-    method: str = typer.Option(None, help="default: the measured best for the domain and encoder (kernel for the "
-                               "stickman's state encoder, matching for the cheetah's, else "
-                               "closed_form; why: rlzero.imitate); closed_form (the paper's), discriminator "
-                               "(Theorem 1), kernel (reward inference on the clip's kernel density), matching "
-                               "(the z whose occupancy F predicts nearest the clip's), search (candidate z's tried "
-                               "in short simulated rollouts) or tracking (a z per phase of the clip, in order)"),
+    method: str = typer.Option(None, help="default: the measured best for the domain and encoder ("
+                               + ", ".join(f"{m} for {d} with {e}" for (d, e), m in MEASURED_METHODS.items())
+                               + f", else {DEFAULT_METHOD}; why: rlzero.imitate); closed_form (the paper's), "
+                               "discriminator (Theorem 1), kernel (reward inference on the clip's kernel density), "
+                               "matching (the z whose occupancy F predicts nearest the clip's), search (candidate z's "
+                               "tried in short simulated rollouts) or tracking (a z per phase of the clip, in order)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
