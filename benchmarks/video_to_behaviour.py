@@ -17,6 +17,7 @@ discriminator).
 
     python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64] [--ray]
         [--methods closed_form matching ...] [--matching-starts resets both] [--matching-variant steps=50 lr=0.1]
+        [--tasks stand] [--hold] [--still-prior]
 
 ``--ray`` runs the (domain, task) cells as Ray tasks, one CPU each (``--ray-address`` or
 ``RLZERO_RAY_ADDRESS`` for a cluster).
@@ -70,11 +71,16 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 1000 + j,
                        label="reward inference")
     frames = render_physics(domain, clip.physics, size, fast)
+    if args.hold:  # the expert's pose held still: its middle frame for the clip's length, as a photo-like video
+        frames = np.repeat(frames[len(frames) // 2][None], len(frames), 0)
     if args.condition.endswith("-h264"):  # what a user's video is: an mp4 (H.264, imageio's default quality)
         frames = h264_round_trip(frames)
     row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
            "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
     runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
+    if args.still_prior:  # the same methods with still stacks read as a body at rest
+        still = RLZero.load(domain, still_prior=True)
+        runs += [(f"state-cnn, {m}, still prior", still, m) for m in args.methods]
     for change in [{"starts": s} for s in args.matching_starts] + args.matching_variant:
         variant = RLZero.load(domain)  # each variant in its own pipeline, since a pipeline keeps its sample
         variant.matching = dataclasses.replace(MatchingConfig.measured(domain), **change)
@@ -135,15 +141,19 @@ def command(domain: str, args: argparse.Namespace) -> str:
             f"{'' if args.name == 'video_to_behaviour' else ' --name ' + args.name}"
             f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
             f"{' --matching-variant ' + ' '.join(variants) if variants else ''}"
-            f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}")
+            f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}"
+            f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''}{' --hold' if args.hold else ''}"
+            f"{' --still-prior' if args.still_prior else ''}")
 
 
-def markdown(results: dict, condition: str) -> str:
-    lines = [f"# Video -> behaviour on ground truth ({condition} clips)", "",
+def markdown(results: dict, condition: str, hold: bool = False) -> str:
+    lines = [f"# Video -> behaviour on ground truth ({condition} clips{', held still' if hold else ''})", "",
              "Expert clip: the best 64-step window of the model's own reward-inference policy (an episode seeded "
              "apart), rendered as stated and given to `RLZero.from_video`. Return: mean over the same episode seeds "
              "as reward inference; fraction = return / reward-inference return; floor where the issue sets one. "
-             "The expert is not an independent agent (see the script's docstring).", ""]
+             "The expert is not an independent agent (see the script's docstring)."
+             + (" Held still: each clip is its middle frame repeated, a motionless video of the expert's pose."
+                if hold else ""), ""]
     for domain, r in results.items():
         lines += [f"## {domain}", "", f"`{r['command']}`", "",
                   "| task | reward inference | method | return | fraction | floor | distinct states | request s |",
@@ -172,12 +182,19 @@ def main() -> None:
                    help="also matching with these settings changed from the domain's, e.g. steps=50 lr=0.1,steps=200")
     p.add_argument("--oracle", action="store_true", help="add the clip's true states imitated in closed form")
     p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
+    p.add_argument("--tasks", nargs="*", default=[], help="only these tasks (of each domain's; default all)")
+    p.add_argument("--hold", action="store_true", help="each clip's middle frame held for its length (a still pose)")
+    p.add_argument("--still-prior", action="store_true", help="add each method with still stacks read at rest")
     p.add_argument("--ray", action="store_true", help="run the (domain, task) cells as Ray tasks")
     p.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"), help="a running Ray cluster")
     p.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")
     args = p.parse_args()
     torch.set_num_threads(1)
-    cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])]
+    unknown = set(args.tasks) - {t for d in args.domains for t in TASKS[d]}
+    if unknown:
+        p.error(f"--tasks {' '.join(sorted(unknown))}: not a task of {', '.join(args.domains)}")
+    cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])
+             if not args.tasks or task in args.tasks]
     if args.ray or args.ray_address:
         from rlzero.data.ray_jobs import init_ray
 
@@ -193,8 +210,8 @@ def main() -> None:
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps({"results": results}, indent=1))
-    atomic_write_text(args.out / f"{stem}.md", markdown(results, args.condition))
-    print(markdown(results, args.condition))
+    atomic_write_text(args.out / f"{stem}.md", markdown(results, args.condition, args.hold))
+    print(markdown(results, args.condition, args.hold))
 
 
 if __name__ == "__main__":

@@ -1,9 +1,10 @@
 """``make demo``: RLZero's main job on the embedded default, offline, in about a minute on two cores.
 
-A short reference video of the walker (shipped in artifacts/walker/demo/) is projected onto the committed
-frame index, the projected states are imitated in closed form with the committed FB model, and pi_z is
-rolled out. Written under ``--out``: the query and behaviour videos, the query-over-projection picture,
-z and summary.json with the stage timings, similarities and the ground-truth return.
+A short reference video of the walker (shipped in artifacts/walker/demo/) is read by the committed state
+encoder, its predicted states are imitated with the domain's default method and the committed FB model,
+and pi_z is rolled out; the grounding set's nearest states make the projection picture. Written under
+``--out``: the query and behaviour videos, the query-over-projection picture, z and summary.json with the
+stage timings, similarities and the ground-truth return.
 
 ``--prompt TEXT`` runs the same job from a text prompt (imagine first); it needs a video model trained on
 a video-language encoder's embeddings, and says what to pass where there is none.

@@ -237,6 +237,16 @@ def _describe_model(model_dir: Path) -> str:
     return f"{where.relative_to(root) if where.is_relative_to(root) else where} (weights sha256 {weights}...)"
 
 
+def _check_resumed(path: Path, what: str, stored: dict, asked: dict, ignore: tuple[str, ...] = ()) -> None:
+    """A resumed stage must be the one asked for: a run folder's rollouts or encoder made with other settings
+    would otherwise be reused (and published) silently."""
+    differ = {k: (stored.get(k), v) for k, v in asked.items() if k not in ignore and stored.get(k) != v}
+    if differ:
+        said = ", ".join(f"{k} {old!r} (asked {new!r})" for k, (old, new) in differ.items())
+        raise GroundingError(f"{path} holds {what} made with {said}; resume with the same settings, or build into "
+                             "another --run")
+
+
 def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train: TrainConfig | None = None,
           stride: int = 2, model_dir: str | Path | None = None, publish: str | Path | None = None,
           progress: bool = True) -> GroundingSet:
@@ -249,9 +259,11 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
 
     run = Path(run)
     model_dir = Path(model_dir) if model_dir else bfm_dir(domain)
+    train = train or TrainConfig()
     path = run / "rollouts.safetensors"
     if path.with_suffix(".json").exists():
-        rollouts, cfg = load_rollouts(path)
+        rollouts, stored = load_rollouts(path)
+        _check_resumed(path, "rollouts", asdict(stored), asdict(cfg))
     else:
         model = FBModel.load(model_dir, expected_domain=domain)
         goals = InferenceData.load(model_dir / INFERENCE_FILE, domain).states
@@ -260,8 +272,10 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
     encoder_path = run / "encoder"
     if (encoder_path / "config.json").exists():
         encoder = StateEncoder.load(encoder_path, expected_domain=domain)
+        stored = asdict(TrainConfig.from_dict(encoder.training.get("config", {})))
+        _check_resumed(encoder_path, "an encoder", stored, asdict(train), ignore=("max_minutes",))
     else:
-        encoder = train_state_encoder(rollouts, train or TrainConfig(), run, progress=progress)
+        encoder = train_state_encoder(rollouts, train, run, progress=progress)
     grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
