@@ -17,7 +17,7 @@ discriminator).
 
     python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64] [--ray]
         [--methods closed_form matching ...] [--matching-starts resets both] [--matching-variant steps=50 lr=0.1]
-        [--tasks stand] [--hold] [--still-prior]
+        [--tasks stand] [--hold]
 
 ``--ray`` runs the (domain, task) cells as Ray tasks, one CPU each (``--ray-address`` or
 ``RLZERO_RAY_ADDRESS`` for a cluster).
@@ -78,9 +78,6 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
            "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
     runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
-    if args.still_prior:  # the same methods with still stacks read as a body at rest
-        still = RLZero.load(domain, still_prior=True)
-        runs += [(f"state-cnn, {m}, still prior", still, m) for m in args.methods]
     for change in [{"starts": s} for s in args.matching_starts] + args.matching_variant:
         variant = RLZero.load(domain)  # each variant in its own pipeline, since a pipeline keeps its sample
         variant.matching = dataclasses.replace(MatchingConfig.measured(domain), **change)
@@ -142,8 +139,7 @@ def command(domain: str, args: argparse.Namespace) -> str:
             f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
             f"{' --matching-variant ' + ' '.join(variants) if variants else ''}"
             f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}"
-            f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''}{' --hold' if args.hold else ''}"
-            f"{' --still-prior' if args.still_prior else ''}")
+            f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''}{' --hold' if args.hold else ''}")
 
 
 def markdown(results: dict, condition: str, hold: bool = False) -> str:
@@ -184,7 +180,6 @@ def main() -> None:
     p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
     p.add_argument("--tasks", nargs="*", default=[], help="only these tasks (of each domain's; default all)")
     p.add_argument("--hold", action="store_true", help="each clip's middle frame held for its length (a still pose)")
-    p.add_argument("--still-prior", action="store_true", help="add each method with still stacks read at rest")
     p.add_argument("--ray", action="store_true", help="run the (domain, task) cells as Ray tasks")
     p.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"), help="a running Ray cluster")
     p.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")

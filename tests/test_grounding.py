@@ -13,7 +13,6 @@ from rlzero.data.render import render_physics
 from rlzero.encoders import EncoderError
 from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder, stack_frames
 from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, train_state_encoder
-from rlzero.encoders.still import states_at_rest, still_stacks, velocity_dims
 from rlzero.project.grounding import GroundingConfig, GroundingError, GroundingSet, Rollouts, roll_out
 from rlzero.project.state_index import StateIndex
 
@@ -222,26 +221,6 @@ def test_balanced_goals_and_segments_change_the_draws_and_stay_seeded(rollouts, 
     assert len(starts) == 4 and (steps <= 1000 - 20).all()  # every segment inside its episode
 
 
-def test_states_at_rest_keep_the_pose_and_zero_the_velocities(rollouts):
-    moving = rollouts.states[1000:1010]  # the body falls from its spawn pose
-    rest = states_at_rest("walker", rollouts.physics[1000:1010])
-    assert np.abs(moving[:, 15:]).max() > 0.1  # walker: 14 orientations, the height, then 9 velocities
-    np.testing.assert_allclose(rest[:, :15], moving[:, :15], atol=1e-5)
-    np.testing.assert_array_equal(rest[:, 15:], 0.0)
-
-
-def test_an_encoder_trained_on_still_stacks_reads_a_still_clip_as_at_rest(rollouts, tmp_path):
-    mix = RenderMix(default_quality=0.0, sizes=(64,))
-    cfg = TrainConfig(segments=3, segment_length=20, steps=60, batch=32, lr=3e-3, holdout=0.34, mix=mix, still=1.0)
-    encoder = train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
-    held = render_physics("walker", rollouts.physics[[1005] * 8])
-    velocity_std = rollouts.states[:, 15:].std(0)
-    assert (np.abs(encoder.predict(held)[:, 15:]) < 0.25 * velocity_std).all()
-    with pytest.raises(ValueError, match="no full stack"):
-        train_state_encoder(rollouts, TrainConfig(segments=3, segment_length=2, steps=1, holdout=0.34, mix=mix,
-                                                  still=0.5), tmp_path / "short", progress=False)
-
-
 def test_rendered_segments_are_reused_only_for_the_same_render_mix(rollouts, tmp_path):
     cfg = TrainConfig(segments=3, segment_length=10, steps=1, batch=4, holdout=0.34,
                       mix=RenderMix(default_quality=0.0, sizes=(64,)))
@@ -250,35 +229,6 @@ def test_rendered_segments_are_reused_only_for_the_same_render_mix(rollouts, tmp
     train_state_encoder(rollouts, other, tmp_path / "run", progress=False)
     settings = json.loads((tmp_path / "run" / "frames.json").read_text())["settings"]
     assert {s["quality"] for s in settings} == {"default"}  # rendered again, not the fast frames of the first mix
-
-
-def test_the_velocities_that_vanish_at_rest_are_found_from_the_physics():
-    assert velocity_dims("walker") == tuple(range(15, 24))  # 14 orientations and the height come first
-    quadruped = velocity_dims("quadruped")
-    assert 47 not in quadruped and not set(range(54, 78)) & set(quadruped)  # uprightness, force sensors stay
-
-
-def test_still_stacks_are_those_whose_frames_do_not_change():
-    rng = np.random.default_rng(0)
-    frame = rng.integers(0, 256, (64, 64, 3), dtype=np.uint8)
-    moved = frame.copy()
-    moved[:10, :10] = 255 - moved[:10, :10]  # 2.4% of the pixels
-    noisy = np.clip(frame.astype(int) + rng.integers(-4, 5, frame.shape), 0, 255).astype(np.uint8)  # compression
-    clip = np.stack([frame, frame, noisy, frame, moved, moved, moved])
-    np.testing.assert_array_equal(still_stacks(clip, k=3), [True, True, True, True, False, False, True])
-
-
-def test_the_still_prior_reads_a_held_pose_at_rest_and_leaves_a_motion_alone(rollouts):
-    falling = np.arange(1000, 1016)
-    index, frames = _oracle_index(rollouts, np.concatenate([falling, np.full(8, 1005)]))
-    index.still_prior = True
-    held = index.project(frames[16:], with_frames=False)
-    np.testing.assert_array_equal(held.states[:, 15:], 0.0)
-    np.testing.assert_allclose(held.states[:, :15], rollouts.states[[1005] * 8, :15], atol=1e-6)
-    assert held.info["still_frames"] == 8
-    motion = index.project(frames[:16], with_frames=False)
-    assert motion.info["still_frames"] == 1  # the first stack, the first frame repeated, has nothing else
-    np.testing.assert_allclose(motion.states[1:], rollouts.states[falling[1:]], atol=1e-6)
 
 
 def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts, tmp_path, monkeypatch):
@@ -296,5 +246,5 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
     assert len(resumed) == len(built)
     with pytest.raises(GroundingError, match=r"rollouts made with episodes 3 \(asked 4\)"):
         g.build("walker", tmp_path / "run", cfg=GroundingConfig(**{**cfg.__dict__, "episodes": 4}), train=train)
-    with pytest.raises(GroundingError, match=r"an encoder made with still 0.0 \(asked 0.1\)"):
-        g.build("walker", tmp_path / "run", cfg=cfg, train=TrainConfig(**{**train.__dict__, "still": 0.1}))
+    with pytest.raises(GroundingError, match=r"an encoder made with steps 1 \(asked 2\)"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=TrainConfig(**{**train.__dict__, "steps": 2}))

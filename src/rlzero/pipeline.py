@@ -116,7 +116,7 @@ class RLZero:
     @classmethod
     def load(cls, domain: str, *, model_dir: str | Path | None = None, index_dataset: str | Path | None = None,
              encoder: str | None = None, k: int = 3, kind: str = "chunked", threads: int | None = 1,
-             mirror: bool | None = None, snap: bool = False, still_prior: bool = False) -> RLZero:
+             mirror: bool | None = None, snap: bool = False) -> RLZero:
         """The committed FB model and, by default, the grounding set searched with the state encoder.
 
         ``encoder="pose"`` searches the stickman's grounding set by body pose instead (a person's video;
@@ -125,9 +125,7 @@ class RLZero:
         frame index or the rendered dataset ``index_dataset`` (which implies ``pixels`` when none is named).
 
         ``snap`` imitates the grounding states nearest the state encoder's predictions instead of the
-        predictions themselves (:mod:`rlzero.project.state_index` says which earned more). ``still_prior``
-        reads the stacks of a motionless clip (a photo held as a video) as a body at rest: on held-still stand
-        clips it earned a little more, short of the margin that would make it the default (docs/results.md).
+        predictions themselves (:mod:`rlzero.project.state_index` says which earned more).
 
         ``threads`` sets torch's thread count for the process (None leaves it): the request-time networks
         are small, and with two threads on cores other jobs keep busy one request's imitation took 48-186 s
@@ -146,7 +144,7 @@ class RLZero:
         if mirror is not None and encoder != "pose":
             raise ValueError("mirror applies to the pose encoder only (a person's video)")
         if encoder == ENCODER_NAME or (encoder == "pose" and index_dataset is None):  # the grounding set
-            projector = cls._grounding_projector(domain, encoder, index_dataset, mirror, snap, still_prior)
+            projector = cls._grounding_projector(domain, encoder, index_dataset, mirror, snap)
             states = InferenceData.load(inference, domain).states if inference.exists() else projector.grounding.states
             return cls(model, projector, states)
         root = Path(index_dataset) if index_dataset else index_dir(domain)
@@ -163,7 +161,7 @@ class RLZero:
 
     @staticmethod
     def _grounding_projector(domain: str, encoder: str, index_dataset: str | Path | None, mirror: bool | None,
-                             snap: bool, still_prior: bool = False) -> StateIndex | PoseIndex:
+                             snap: bool) -> StateIndex | PoseIndex:
         """The projector onto the committed grounding set: by pose (a person's video) or the state encoder."""
         if encoder == "pose":
             if domain != "stickman":
@@ -177,7 +175,7 @@ class RLZero:
             raise ArtefactError(f"the {ENCODER_NAME} encoder projects onto the grounding set, not onto a frame "
                                 f"dataset; name a frame encoder (pixels, efficientnet-lite0) for {index_dataset}")
         try:
-            return StateIndex.load(domain, snap=snap, still_prior=still_prior)
+            return StateIndex.load(domain, snap=snap)
         except (GroundingError, EncoderError) as exc:
             if not grounding_dir(domain).exists() or not state_encoder_dir(domain).exists():
                 raise ArtefactError(missing_grounding_message(domain)) from exc

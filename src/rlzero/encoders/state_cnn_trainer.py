@@ -6,11 +6,6 @@ segment is rendered with a setting drawn from ``RenderMix`` (fast or default qua
 same centre-crop-and-resize every query goes through), and every stack gets the same random colour
 and crop jitter on its k frames. The segments of 10% of the episodes are held out: they measure the
 residual error per state dimension that scales the search space (:mod:`rlzero.encoders.state_cnn`).
-
-A still video shows a body at rest, but the rollouts never hold still, so an encoder trained on them alone
-reads velocity from the pose: the walker demo's motionless stance was predicted at up to 5 rad/s per joint,
-and its imitation stepped about. ``still`` > 0 shows that share of stacks as one frame repeated k times,
-labelled with the state of the same physics at rest (velocities zeroed, sensors recomputed).
 """
 
 from __future__ import annotations
@@ -31,7 +26,6 @@ from ..envs import Env, make
 from ..files import atomic_path, atomic_write_text
 from .base import resize_batch
 from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
-from .still import states_at_rest
 
 
 @dataclass(frozen=True)
@@ -63,9 +57,6 @@ class TrainConfig:
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
     pool: int = 0  # the encoder's ``pool``
     balance: int = 0  # >0: segments centred on steps drawn evenly over this many state clusters, not uniformly
-    # share of stacks shown still, labelled at rest; >0 also drops the stacks padded at a segment's start (its
-    # first frame repeated under a moving body's label), which would teach the opposite
-    still: float = 0.0
 
     @classmethod
     def from_dict(cls, d: dict) -> TrainConfig:
@@ -129,9 +120,6 @@ def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
 
 def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True) -> StateEncoder:
     """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save."""
-    if cfg.still and (StateCNNConfig.k - 1) * cfg.stack_gap >= cfg.segment_length:
-        raise ValueError(f"segments of {cfg.segment_length} steps hold no full stack of {StateCNNConfig.k} frames "
-                         f"{cfg.stack_gap} apart, which training with still stacks needs")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     domain = rollouts.domain
@@ -175,28 +163,19 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
         raise ValueError(f"{cfg.segments} segments leave no {'held-out' if len(hold) == 0 else 'training'} "
                          "segment; use more segments or another holdout share")
     y = torch.from_numpy((targets - mean) / std).float()
-    if cfg.still:
-        rest = states_at_rest(domain, rollouts.physics[idx.reshape(-1)]).reshape(targets.shape)
-        y_rest = torch.from_numpy((rest - mean) / std).float()
     gen = torch.Generator().manual_seed(cfg.seed)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
     log = []
     begin = time.perf_counter()
     k, gap = net_cfg.k, net_cfg.gap
-    first = (k - 1) * gap if cfg.still else 0
     for step in range(cfg.steps):
         seg = torch.from_numpy(train[rng.integers(len(train), size=cfg.batch)])
-        t = torch.from_numpy(rng.integers(first, cfg.segment_length, size=cfg.batch))
+        t = torch.from_numpy(rng.integers(0, cfg.segment_length, size=cfg.batch))
         ts = stack_indices(t, k, gap)
-        target = y[seg, t]
-        if cfg.still:
-            still = torch.from_numpy(rng.random(cfg.batch) < cfg.still)
-            ts[still] = t[still, None]
-            target[still] = y_rest[seg[still], t[still]]
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
         x = augment(x.flatten(1, 2), gen)
-        loss = F.mse_loss(net(x), target)
+        loss = F.mse_loss(net(x), y[seg, t])
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

@@ -12,10 +12,6 @@ benchmarks/results/video_to_behaviour_oracle.md the predictions earned 0.737 of 
 0.615 snapped (held out: 0.661 against 0.606), by a rule fixed before the run. The nearest stored states
 still give the picture, the similarity and the warnings, and the behaviours ``search`` tries.
 
-``still_prior`` reads every still stack of a clip (its frames unchanged, :mod:`rlzero.encoders.still`) as a
-body at rest: the predicted velocities are set to zero, since the encoder learnt from rollouts that never
-hold still and reads a motionless pose's velocity from the pose.
-
 ``similarity`` is exp(-d²/2D) of the scaled squared distance d² over D dimensions: 1 when the
 prediction is a stored state, about 0.6 when it is one held-out residual away in every dimension.
 """
@@ -30,7 +26,6 @@ import numpy as np
 from ..artifacts import grounding_dir, state_encoder_dir
 from ..data.render import render_physics
 from ..encoders.state_cnn import StateEncoder
-from ..encoders.still import still_stacks, velocity_dims
 from .grounding import GroundingSet
 from .projection import Projection
 from .video import resize_frames, to_rgb_frames
@@ -65,8 +60,7 @@ class StateIndex(GroundingProjector):
     #: (cheetah's fast runs lowest, benchmarks/results/grounding_quality.json)
     low_similarity = 0.2
 
-    def __init__(self, grounding: GroundingSet, encoder: StateEncoder, snap: bool = False,
-                 still_prior: bool = False) -> None:
+    def __init__(self, grounding: GroundingSet, encoder: StateEncoder, snap: bool = False) -> None:
         import faiss
 
         if grounding.domain != encoder.cfg.domain:
@@ -77,7 +71,6 @@ class StateIndex(GroundingProjector):
         self.grounding = grounding
         self.encoder = encoder
         self.snap = snap
-        self.still_prior = still_prior
         self.domain = grounding.domain
         vectors = np.ascontiguousarray(encoder.encode_states(grounding.states))
         self._faiss = faiss.IndexFlatL2(vectors.shape[1])
@@ -85,9 +78,9 @@ class StateIndex(GroundingProjector):
 
     @classmethod
     def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None,
-             snap: bool = False, still_prior: bool = False) -> StateIndex:
+             snap: bool = False) -> StateIndex:
         return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain),
-                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain), snap, still_prior)
+                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain), snap)
 
     @property
     def spec(self) -> dict:
@@ -113,17 +106,13 @@ class StateIndex(GroundingProjector):
         small = resize_frames(rgb)  # what the picture shows beside the 64 px renders of the retrieved states
         size = self.encoder.cfg.size
         predicted = self.encoder.predict(small if size == small.shape[1] else resize_frames(rgb, size))
-        still = still_stacks(small, self.k, self.encoder.cfg.gap) if self.still_prior else np.zeros(len(small), bool)
-        if still.any():
-            predicted[np.ix_(still, velocity_dims(self.domain))] = 0.0
         d2, neighbours = self.search(self.encoder.encode_states(predicted), NEIGHBOURS)
         rows, d2 = neighbours[:, 0], d2[:, 0]
         sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
         physics = self.grounding.physics(rows)
         states = self.grounding.states[rows] if self.snap else predicted.astype(np.float32)
         projection = Projection(states, physics, rows, sims, np.ones(len(rows), bool), small, None, neighbours)
-        projection.info = {"imitated": "nearest grounding states" if self.snap else "predicted states",
-                           "still_frames": int(still.sum())}
+        projection.info = {"imitated": "nearest grounding states" if self.snap else "predicted states"}
         if with_frames:
             projection.retrieved_frames = render_physics(self.domain, physics)
         return projection
