@@ -252,7 +252,8 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
           progress: bool = True) -> GroundingSet:
     """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), the state encoder
     (rendering and training, ~15-25 min on one core); each stage is skipped when its output exists, so
-    an interrupted build resumes. ``publish``: also write the set and encoder under that artefact root.
+    an interrupted build resumes, and the build stops if that output was made with other settings.
+    ``publish``: also write the set and encoder under that artefact root.
     """
     from ..artifacts import bfm_dir
     from ..evaluate.zero_shot import INFERENCE_FILE, InferenceData
