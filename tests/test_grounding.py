@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -225,8 +226,8 @@ def test_rendered_segments_are_reused_only_for_the_same_render_mix(rollouts, tmp
     cfg = TrainConfig(segments=3, segment_length=10, steps=1, batch=4, holdout=0.34,
                       mix=RenderMix(default_quality=0.0, sizes=(64,)))
     train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
-    other = TrainConfig(**{**cfg.__dict__, "mix": RenderMix(default_quality=1.0, sizes=(64,))})
-    train_state_encoder(rollouts, other, tmp_path / "run", progress=False)
+    train_state_encoder(rollouts, replace(cfg, mix=RenderMix(default_quality=1.0, sizes=(64,))), tmp_path / "run",
+                        progress=False)
     settings = json.loads((tmp_path / "run" / "frames.json").read_text())["settings"]
     assert {s["quality"] for s in settings} == {"default"}  # rendered again, not the fast frames of the first mix
 
@@ -241,10 +242,11 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
     monkeypatch.setattr(g, "_describe_model", lambda model_dir: "tiny")
     built = g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
     assert len(built) == len(rollouts.states) // 2
-    resumed = g.build("walker", tmp_path / "run", cfg=cfg, train=TrainConfig(**{**train.__dict__, "max_minutes": 9}),
-                      progress=False)  # the same settings resume; a time limit changes nothing made
-    assert len(resumed) == len(built)
+    weights = tmp_path / "run" / "encoder" / "model.safetensors"
+    trained = weights.stat().st_mtime_ns
+    g.build("walker", tmp_path / "run", cfg=cfg, train=replace(train, max_minutes=9), progress=False)
+    assert weights.stat().st_mtime_ns == trained  # the same settings resume (a time limit changes nothing made)
     with pytest.raises(GroundingError, match=r"rollouts made with episodes 3 \(asked 4\)"):
-        g.build("walker", tmp_path / "run", cfg=GroundingConfig(**{**cfg.__dict__, "episodes": 4}), train=train)
+        g.build("walker", tmp_path / "run", cfg=replace(cfg, episodes=4), train=train)
     with pytest.raises(GroundingError, match=r"an encoder made with steps 1 \(asked 2\)"):
-        g.build("walker", tmp_path / "run", cfg=cfg, train=TrainConfig(**{**train.__dict__, "steps": 2}))
+        g.build("walker", tmp_path / "run", cfg=cfg, train=replace(train, steps=2))
