@@ -250,17 +250,3 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
         g.build("walker", tmp_path / "run", cfg=replace(cfg, episodes=4), train=train)
     with pytest.raises(GroundingError, match=r"an encoder made with steps 1 \(asked 2\)"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=replace(train, steps=2))
-
-
-def test_early_stopping_keeps_the_best_weights_on_half_the_held_out_episodes(rollouts, tmp_path):
-    cfg = TrainConfig(segments=12, segment_length=10, steps=6, batch=4, holdout=0.67, eval_every=2,
-                      mix=RenderMix(default_quality=0.0, sizes=(64,)))
-    encoder = train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
-    log = json.loads((tmp_path / "run" / "train_log.json").read_text())
-    checks = [e for e in log if "validation_mse" in e]
-    assert [e["step"] for e in checks] == [2, 4, 6]
-    best = min(checks, key=lambda e: e["validation_mse"])
-    assert encoder.training["kept_step"] == best["step"] and encoder.training["validation_mse"] == best["validation_mse"]
-    assert encoder.training["validation_segments"] > 0 and encoder.training["held_out_segments"] > 0  # both halves
-    with pytest.raises(ValueError, match="hold out more"):
-        train_state_encoder(rollouts, replace(cfg, holdout=0.1), tmp_path / "few", progress=False)

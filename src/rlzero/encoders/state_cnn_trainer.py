@@ -10,7 +10,6 @@ residual error per state dimension that scales the search space (:mod:`rlzero.en
 
 from __future__ import annotations
 
-import copy
 import json
 import time
 from collections import Counter
@@ -58,9 +57,6 @@ class TrainConfig:
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
     pool: int = 0  # the encoder's ``pool``
     balance: int = 0  # >0: segments centred on steps drawn evenly over this many state clusters, not uniformly
-    # >0: every this many updates, the error on half of the held-out episodes (alternate ones) is measured and
-    # the best weights are kept; the residual then comes from the other half alone
-    eval_every: int = 0
 
     @classmethod
     def from_dict(cls, d: dict) -> TrainConfig:
@@ -131,9 +127,6 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     length = int(rollouts.step.max()) + 1
     episodes = np.unique(rollouts.episode)
     held_episodes = rng.choice(episodes, size=max(1, int(round(cfg.holdout * len(episodes)))), replace=False)
-    if cfg.eval_every and len(held_episodes) < 2:
-        raise ValueError(f"early stopping splits the held-out episodes in two, and {cfg.holdout:g} of "
-                         f"{len(episodes)} episodes holds out {len(held_episodes)}; hold out more")
     if cfg.balance:  # a segment around each drawn step, kept inside its episode
         centre = rng.choice(len(rollouts.states), cfg.segments, p=cluster_balanced_weights(rollouts.states, cfg.balance,
                                                                                           cfg.seed))
@@ -170,8 +163,6 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
         raise ValueError(f"{cfg.segments} segments leave no {'held-out' if len(hold) == 0 else 'training'} "
                          "segment; use more segments or another holdout share")
     y = torch.from_numpy((targets - mean) / std).float()
-    validation, hold = split_held_out(hold, chosen, held_episodes) if cfg.eval_every else (hold[:0], hold)
-    best: dict = {"mse": float("inf")}
     gen = torch.Generator().manual_seed(cfg.seed)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
@@ -193,16 +184,8 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
             log.append({"step": step, "loss": loss.item(), "minutes": (time.perf_counter() - begin) / 60})
             if progress:
                 print(f"state encoder {domain}: step {step} loss {loss.item():.4f}", flush=True)
-        out_of_time = (time.perf_counter() - begin) / 60 > cfg.max_minutes
-        if cfg.eval_every and ((step + 1) % cfg.eval_every == 0 or step == cfg.steps - 1 or out_of_time):
-            mse = float((held_out_residual(net, frames[validation], y[validation], k, gap) ** 2).mean())
-            log.append({"step": step + 1, "validation_mse": mse, "minutes": (time.perf_counter() - begin) / 60})
-            if mse < best["mse"]:
-                best = {"mse": mse, "step": step + 1, "weights": copy.deepcopy(net.state_dict())}
-        if out_of_time:
+        if (time.perf_counter() - begin) / 60 > cfg.max_minutes:
             break
-    if cfg.eval_every:
-        net.load_state_dict(best["weights"])
     net.eval()
     residual = held_out_residual(net, frames[hold], y[hold], k, gap)
     net_cfg.residual = residual.tolist()
@@ -210,26 +193,13 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     encoder.training = {"config": asdict(cfg), "steps": step + 1,
                         "minutes": round((time.perf_counter() - begin) / 60, 1), "train_segments": len(train),
                         "held_out_segments": len(hold), "held_out_episodes": len(held_episodes),
-                        "final_loss": next(e["loss"] for e in reversed(log) if "loss" in e),
-                        **({"kept_step": best["step"], "validation_mse": best["mse"],
-                            "validation_segments": len(validation)} if cfg.eval_every else {}),
+                        "final_loss": log[-1]["loss"],
                         "held_out_mse": float((residual**2).mean()),
                         "render_settings": dict(Counter(f"{s['quality']}-{s['size']}" + ("-h264" if "h264" in s else "")
                                                         for s in settings))}
     encoder.save(out / "encoder")
     atomic_write_text(out / "train_log.json", json.dumps(log))
     return encoder
-
-
-def split_held_out(hold: np.ndarray, chosen: np.ndarray, held_episodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Held-out segments -> (validation, test): those of alternate held-out episodes, so neither half shares an
-    episode with the other."""
-    first = np.sort(held_episodes)[0::2]
-    in_first = np.isin(chosen[hold], first)
-    if in_first.all() or not in_first.any():
-        raise ValueError(f"{len(held_episodes)} held-out episode(s) cannot be split for early stopping; hold out "
-                         "at least two with segments in each")
-    return hold[in_first], hold[~in_first]
 
 
 @torch.inference_mode()

@@ -155,8 +155,6 @@ def ground(
     goal_balance: int = typer.Option(0, help="draw goal states evenly over this many state clusters (0: uniformly)"),
     balance: int = typer.Option(0, help="draw the encoder's segments evenly over this many state clusters "
                                         "(0: uniformly)"),
-    eval_every: int = typer.Option(0, help="keep the encoder's best weights on half the held-out episodes, measured "
-                                           "every this many updates (0: the last weights)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -174,9 +172,8 @@ def ground(
         fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
-    if min(goal_balance, balance, eval_every) < 0:
-        fail(f"--goal-balance and --balance must be 0 or a number of clusters, and --eval-every 0 or a number of "
-             f"updates, got {goal_balance}, {balance} and {eval_every}")
+    if min(goal_balance, balance) < 0:
+        fail(f"--goal-balance and --balance must be 0 or a number of clusters, got {goal_balance} and {balance}")
     if size < 32 or pool < 0 or max_minutes <= 0:
         fail(f"--size must be at least 32 px, --pool at least 0 and --max-minutes positive, got {size}, {pool} "
              f"and {max_minutes:g}")
@@ -186,7 +183,7 @@ def ground(
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed, goal_balance=goal_balance),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
                                             stack_gap=stack_gap, size=size, pool=pool, balance=balance,
-                                            max_minutes=max_minutes, eval_every=eval_every),
+                                            max_minutes=max_minutes),
                           stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, GroundingError, ValueError, OSError) as exc:
