@@ -250,3 +250,9 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
         g.build("walker", tmp_path / "run", cfg=replace(cfg, episodes=4), train=train)
     with pytest.raises(GroundingError, match=r"an encoder made with steps 1 \(asked 2\)"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=replace(train, steps=2))
+    meta_path = tmp_path / "run" / "encoder" / "config.json"
+    meta = json.loads(meta_path.read_text())
+    meta["training"]["config"]["from_a_newer_version"] = 1
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(GroundingError, match="training record cannot be read.*from_a_newer_version"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=train)

@@ -13,13 +13,14 @@ from __future__ import annotations
 import json
 import time
 from collections import Counter
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..configs import Config
 from ..data.balance import cluster_balanced_weights
 from ..data.render import render_physics
 from ..envs import Env, make
@@ -29,7 +30,7 @@ from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, sta
 
 
 @dataclass(frozen=True)
-class RenderMix:
+class RenderMix(Config):
     """How training segments are rendered: quality and source size are drawn per segment."""
 
     default_quality: float = 0.3  # share of segments with dm_control's shadows and multisampling
@@ -38,7 +39,7 @@ class RenderMix:
 
 
 @dataclass(frozen=True)
-class TrainConfig:
+class TrainConfig(Config):
     """``segments`` short windows from random episodes: many behaviours for the same render budget (64
     windows of 250 steps overfitted: held-out error 5x the training loss on walker, no better than the
     mean on quadruped). ``holdout``: share of episodes kept out of training entirely."""
@@ -60,13 +61,13 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> TrainConfig:
-        """The config an encoder's training record stores (JSON: lists for tuples); fields it lacks, from
-        before they existed, take their defaults, which is what those encoders were trained with."""
-        known = {f.name for f in fields(cls)}
+        """The config an encoder's training record stores (JSON: lists for tuples). Fields it lacks, from
+        before they existed, take their defaults, which is what those encoders were trained with; a field
+        this version does not know fails by name, as every config's does (:class:`rlzero.configs.Config`)."""
         mix = dict(d.get("mix", {}))
         if "sizes" in mix:
             mix["sizes"] = tuple(mix["sizes"])
-        return cls(**{k: v for k, v in d.items() if k in known and k != "mix"}, mix=RenderMix(**mix))
+        return super().from_dict({**d, "mix": RenderMix.from_dict(mix)})
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,

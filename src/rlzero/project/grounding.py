@@ -273,7 +273,10 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
     encoder_path = run / "encoder"
     if (encoder_path / "config.json").exists():
         encoder = StateEncoder.load(encoder_path, expected_domain=domain)
-        stored = asdict(TrainConfig.from_dict(encoder.training.get("config", {})))
+        try:
+            stored = asdict(TrainConfig.from_dict(encoder.training.get("config", {})))
+        except ValueError as exc:
+            raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
         _check_resumed(encoder_path, "an encoder", stored, asdict(train), ignore=("max_minutes",))
     else:
         encoder = train_state_encoder(rollouts, train, run, progress=progress)
