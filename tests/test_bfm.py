@@ -19,7 +19,7 @@ from rlzero.bfm.agent import FBAgent, fb_loss, frozen, offdiag_mask, ortho_loss,
 from rlzero.bfm.discriminator import discriminator_imitation_inference
 from rlzero.bfm.model import z_from_weighted_b
 from rlzero.bfm.networks import project_z
-from rlzero.bfm.trainer import Transitions, export_checkpoint, train
+from rlzero.bfm.trainer import Transitions, check_warm_start, export_checkpoint, train
 
 # Tiny networks: a second thread only adds synchronisation, and on a shared 2-core machine it makes
 # OpenMP spin against the other jobs (10x slower); one thread keeps the suite fast and steady.
@@ -426,6 +426,16 @@ def test_trainer_rejects_changed_config(tmp_path):
     train(tiny_config(), data, tmp_path, domain="toy", steps=5, checkpoint_every=5, progress=False)
     with pytest.raises(ValueError, match="different config"):
         train(tiny_config(lr_actor=1e-3), data, tmp_path, domain="toy", steps=10, progress=False)
+
+
+def test_warm_start_may_change_the_optimiser_but_not_the_networks():
+    init = FBModel(tiny_config(), domain="toy")
+    init.provenance = {"steps": 10}
+    # Adam starts fresh on a warm start, so its learning rates are free to change
+    assert check_warm_start(tiny_config(lr_f_b=1e-4, lr_actor=1e-4), init, "toy", steps=20) == 10
+    for changed in [{"z_dim": 4}, {"discount": 0.9}, {"obs_norm": not init.cfg.obs_norm}]:
+        with pytest.raises(ValueError, match=f"different config.*{next(iter(changed))}"):
+            check_warm_start(tiny_config(**changed), init, "toy", steps=20)
 
 
 # ---- (6) imitation -----------------------------------------------------------------------------------------

@@ -7,7 +7,9 @@ so the CSV files read as one uninterrupted run.
 A run can also start from a published inference model (``init``) when its checkpoint is gone, e.g. on a
 fresh machine where only the committed model survives. That is a warm start, not a resume: networks and
 observation normaliser are the model's, the targets are copies of them, and Adam and the RNGs start
-fresh; the model's provenance says so.
+fresh; the model's provenance says so. Because Adam starts fresh, a warm start may change the
+optimiser's settings (``OPTIMISER_FIELDS``); every field that shapes the networks or what F and B mean must
+match.
 """
 
 from __future__ import annotations
@@ -142,11 +144,14 @@ def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain
     return int(state["step"]), _data_history(state)
 
 
+OPTIMISER_FIELDS = ("num_steps", "lr_f_b", "lr_actor")
+
+
 def check_warm_start(config: FBConfig, init: FBModel, domain: str, steps: int) -> int:
     """Why ``init`` cannot seed a run of ``config`` for ``steps`` steps (ValueError), else its step count."""
     if init.domain != domain:
         raise ValueError(f"init model is for domain {init.domain!r}, not {domain!r}")
-    diff = _config_diff(init.cfg.to_dict(), config, ignore=("num_steps",))
+    diff = _config_diff(init.cfg.to_dict(), config, ignore=OPTIMISER_FIELDS)
     if diff:
         raise ValueError(f"init model was trained with a different config (init, now): {diff}")
     if "steps" not in init.provenance:
