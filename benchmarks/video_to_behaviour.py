@@ -7,9 +7,11 @@ frames, or dm_control's default quality with ``--condition default-256``) and ha
 exactly as a user's video: ``RLZero.load(domain).from_video(frames, method=...)``. pi_z is scored on the
 task's true reward over the same episode seeds as z_r. ``fraction`` = return / reward-inference return.
 
-Caveat, plainly: the expert is the model's own reward-inference policy, not an independent task agent
-(none survive on this machine), so the clip shows behaviour the model can produce; the walker demo clip
-(``make demo``) is the one clip here from an independent stand agent.
+Caveat, plainly: by default the expert is the model's own reward-inference policy, not an independent task
+agent, so the clip shows behaviour the model can produce. ``--agent-replay data/quadruped-stand
+--agent-episode E`` cuts the clip instead from a task agent's replay (the 64-step window at ``--agent-start``,
+not its best one), an agent independent of a model that did not train on that replay; the walker demo clip
+(``make demo``) is another such clip.
 
 Methods: the state encoder over the grounding set with each imitation method (closed form, matching,
 discriminator, search), and, where a frame index is committed, the previous default (8x8 pixels over it,
@@ -17,7 +19,7 @@ discriminator).
 
     python benchmarks/video_to_behaviour.py [--domains ...] [--episodes 5] [--condition ours-64] [--ray]
         [--methods closed_form matching ...] [--matching-starts resets both] [--matching-variant steps=50 lr=0.1]
-        [--tasks stand] [--hold]
+        [--tasks stand] [--hold] [--agent-replay data/quadruped-stand --agent-episode 450]
 
 ``--ray`` runs the (domain, task) cells as Ray tasks, one CPU each (``--ray-address`` or
 ``RLZERO_RAY_ADDRESS`` for a cluster).
@@ -39,7 +41,8 @@ from _results import with_kept_domains
 from rlzero.artifacts import bfm_dir, index_dir
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
-from rlzero.evaluate.experts import policy_clip
+from rlzero.data import Dataset
+from rlzero.evaluate.experts import policy_clip, replay_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.files import atomic_write_text
 from rlzero.imitate import Policy
@@ -68,8 +71,11 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     t0 = time.perf_counter()
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=args.seed)
-    clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 1000 + j,
-                       label="reward inference")
+    if args.agent_replay:  # a clip of an agent independent of the model, e.g. the task agent of a top-up replay
+        clip = replay_clip(Dataset.open(args.agent_replay), task, args.agent_episode, start=args.agent_start)
+    else:
+        clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 1000 + j,
+                           label="reward inference")
     frames = render_physics(domain, clip.physics, size, fast)
     if args.hold:  # the expert's pose held still: its middle frame for the clip's length, as a photo-like video
         frames = np.repeat(frames[len(frames) // 2][None], len(frames), 0)
@@ -139,15 +145,19 @@ def command(domain: str, args: argparse.Namespace) -> str:
             f"{' --matching-starts ' + ' '.join(args.matching_starts) if args.matching_starts else ''}"
             f"{' --matching-variant ' + ' '.join(variants) if variants else ''}"
             f"{' --oracle' if args.oracle else ''}{' --predicted' if args.predicted else ''}"
-            f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''}{' --hold' if args.hold else ''}")
+            f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''}{' --hold' if args.hold else ''}"
+            + (f" --agent-replay {args.agent_replay} --agent-episode {args.agent_episode} --agent-start "
+               f"{args.agent_start}" if args.agent_replay else ""))
 
 
-def markdown(results: dict, condition: str, hold: bool = False) -> str:
+def markdown(results: dict, condition: str, hold: bool = False, agent: Path | None = None) -> str:
+    source = (f"a 64-step window of the task agent's replay `{agent}` (see the command), an agent independent of "
+              "the model unless the model trained on that replay" if agent else
+              "the best 64-step window of the model's own reward-inference policy (an episode seeded apart)")
     lines = [f"# Video -> behaviour on ground truth ({condition} clips{', held still' if hold else ''})", "",
-             "Expert clip: the best 64-step window of the model's own reward-inference policy (an episode seeded "
-             "apart), rendered as stated and given to `RLZero.from_video`. Return: mean over the same episode seeds "
-             "as reward inference; fraction = return / reward-inference return; floor where the issue sets one. "
-             "The expert is not an independent agent (see the script's docstring)."
+             f"Expert clip: {source}, rendered as stated and given to `RLZero.from_video`. Return: mean over the same "
+             "episode seeds as reward inference; fraction = return / reward-inference return; floor where the issue "
+             "sets one." + ("" if agent else " The expert is not an independent agent (see the script's docstring).")
              + (" Held still: each clip is its middle frame repeated, a motionless video of the expert's pose."
                 if hold else ""), ""]
     for domain, r in results.items():
@@ -180,6 +190,10 @@ def main() -> None:
     p.add_argument("--predicted", action="store_true", help="add the encoder's predicted states imitated unsnapped")
     p.add_argument("--tasks", nargs="*", default=[], help="only these tasks (of each domain's; default all)")
     p.add_argument("--hold", action="store_true", help="each clip's middle frame held for its length (a still pose)")
+    p.add_argument("--agent-replay", type=Path, help="cut the clip from this task agent's replay (one domain and "
+                   "task) instead of the model's own reward-inference policy")
+    p.add_argument("--agent-episode", type=int, default=0, help="with --agent-replay: the replay's episode")
+    p.add_argument("--agent-start", type=int, default=300, help="with --agent-replay: the window's first step")
     p.add_argument("--ray", action="store_true", help="run the (domain, task) cells as Ray tasks")
     p.add_argument("--ray-address", default=os.environ.get("RLZERO_RAY_ADDRESS"), help="a running Ray cluster")
     p.add_argument("--workers", type=int, default=2, help="with a local Ray: its CPUs")
@@ -188,6 +202,8 @@ def main() -> None:
     unknown = set(args.tasks) - {t for d in args.domains for t in TASKS[d]}
     if unknown:
         p.error(f"--tasks {' '.join(sorted(unknown))}: not a task of {', '.join(args.domains)}")
+    if args.agent_replay and (len(args.domains) != 1 or len(args.tasks) != 1):
+        p.error("--agent-replay holds one agent's replay: give one --domains and one --tasks")
     cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])
              if not args.tasks or task in args.tasks]
     if args.ray or args.ray_address:
@@ -205,8 +221,8 @@ def main() -> None:
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps({"results": results}, indent=1))
-    atomic_write_text(args.out / f"{stem}.md", markdown(results, args.condition, args.hold))
-    print(markdown(results, args.condition, args.hold))
+    atomic_write_text(args.out / f"{stem}.md", markdown(results, args.condition, args.hold, args.agent_replay))
+    print(markdown(results, args.condition, args.hold, args.agent_replay))
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from rlzero.evaluate.experts import (
     episodes_in,
     find_expert_clip,
     find_expert_episode,
+    replay_clip,
 )
 from rlzero.evaluate.rollout import rollout
 from rlzero.project import EmbeddingError, build_embeddings, open_embeddings
@@ -213,6 +214,17 @@ def test_expert_clip_is_the_best_held_out_window(tiny):
     assert late.start >= 15
     with pytest.raises(ValueError, match="skip must lie in"):
         find_expert_clip(ds, "stand", exclude=[0], length=8, skip=25)
+
+
+def test_replay_clip_is_the_asked_window_with_its_reward(tiny):
+    ds, _ = tiny
+    clip = replay_clip(ds, "stand", 2, start=10, length=8)
+    np.testing.assert_array_equal(clip.states, ds.read("state", 70, 78))
+    np.testing.assert_array_equal(clip.physics, ds.read("physics", 70, 78))
+    assert clip.mean_reward == pytest.approx(make("walker").reward("stand", ds.read("physics", 70, 78)).mean())
+    for episode, start in [(3, 0), (-1, 0), (0, 23)]:
+        with pytest.raises(ValueError, match="no 8-step window"):
+            replay_clip(ds, "stand", episode, start=start, length=8)
 
 
 def test_expert_episode_is_the_highest_return_episode(tiny):

@@ -109,6 +109,19 @@ def find_expert_clip(ds: Dataset, task: str, exclude: set[int] | list[int], *, l
                                         "length": length, "mean_reward": mean, "candidate_episodes": len(episodes)})
 
 
+def replay_clip(ds: Dataset, task: str, episode: int, *, start: int = 300, length: int = 64) -> ExpertClip:
+    """A fixed window of a task agent's replay (not the best one: a clip such as a user would film of an
+    agent at work), relabelled from physics for its mean reward."""
+    L = ds.manifest.episode_length
+    if not 0 <= episode < ds.num_episodes or not 0 <= start <= L - length:
+        raise ValueError(f"{ds.root} has episodes 0-{ds.num_episodes - 1} of {L} steps; no {length}-step window "
+                         f"at step {start} of episode {episode}")
+    a = episode * L + start
+    mean = float(make(ds.domain).reward(task, ds.read("physics", a, a + length)).mean())
+    return ExpertClip.from_summary(ds, {"domain": ds.domain, "task": task, "episode": episode, "start": start,
+                                        "length": length, "mean_reward": mean, "candidate_episodes": 1})
+
+
 def find_expert_episode(ds: Dataset, task: str, *, pool: int = 100) -> tuple[int, np.ndarray, float]:
     """(episode, its states, its return) of the highest-return episode of ``task`` among ``pool`` episodes of
     ``ds``, relabelled from physics. The return sums the rewards of the episode's stored transitions (one
