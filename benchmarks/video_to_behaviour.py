@@ -39,9 +39,9 @@ import torch
 
 from _results import with_kept_domains
 from rlzero.artifacts import bfm_dir, index_dir
+from rlzero.data import Dataset
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
-from rlzero.data import Dataset
 from rlzero.evaluate.experts import policy_clip, replay_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.files import atomic_write_text
