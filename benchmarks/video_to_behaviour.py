@@ -39,7 +39,7 @@ import torch
 
 from _results import with_kept_domains
 from rlzero.artifacts import bfm_dir, index_dir
-from rlzero.data import Dataset
+from rlzero.data import Dataset, DatasetError
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
 from rlzero.evaluate.experts import policy_clip, replay_clip
@@ -202,8 +202,16 @@ def main() -> None:
     unknown = set(args.tasks) - {t for d in args.domains for t in TASKS[d]}
     if unknown:
         p.error(f"--tasks {' '.join(sorted(unknown))}: not a task of {', '.join(args.domains)}")
-    if args.agent_replay and (len(args.domains) != 1 or len(args.tasks) != 1):
-        p.error("--agent-replay holds one agent's replay: give one --domains and one --tasks")
+    if args.agent_replay:  # the replay and its window checked before any model is loaded or rolled out
+        if len(args.domains) != 1 or len(args.tasks) != 1:
+            p.error("--agent-replay holds one agent's replay: give one --domains and one --tasks")
+        try:
+            replay = Dataset.open(args.agent_replay)
+            if replay.domain != args.domains[0]:
+                p.error(f"--agent-replay {args.agent_replay} is a {replay.domain} replay, not {args.domains[0]}")
+            replay_clip(replay, args.tasks[0], args.agent_episode, start=args.agent_start)
+        except (DatasetError, ValueError, OSError) as exc:
+            p.error(f"--agent-replay: {exc}")
     cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])
              if not args.tasks or task in args.tasks]
     if args.ray or args.ray_address:
