@@ -157,7 +157,8 @@ def test_ray_without_ray_installed_says_what_to_install(monkeypatch):
 @pytest.mark.parametrize("option, value, named", [("--size", "16", "--size must be at least 32 px"),
                                                   ("--pool", "-1", "--pool at least 0"),
                                                   ("--max-minutes", "0", "--max-minutes positive"),
-                                                  ("--stack-gap", "0", "--stack-gap must be positive")])
+                                                  ("--stack-gap", "0", "--stack-gap must be positive"),
+                                                  ("--b-weight", "-1", "--b-weight must be 0 or positive")])
 def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, value, named):
     err = _run("ground", "--domain", "walker", "--run", str(tmp_path / "run"), option, value)
     assert named in err and not (tmp_path / "run").exists()

@@ -125,6 +125,28 @@ def test_state_encoder_learns_and_round_trips(rollouts, tmp_path):
         StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="cheetah")
 
 
+def test_the_b_term_brings_b_of_the_predicted_states_closer_to_b_of_the_true_ones(rollouts, tmp_path):
+    # a B that turns with every state dimension (a random map of the standardised state), as a trained one does
+    mean, std = torch.from_numpy(rollouts.states.mean(0)), torch.from_numpy(rollouts.states.std(0) + 1e-6)
+    w = torch.randn(24, 8, generator=torch.Generator().manual_seed(0))
+    backward = lambda s: torch.nn.functional.normalize((s - mean) / std @ w, dim=-1)  # noqa: E731
+    cfg = TrainConfig(segments=3, segment_length=60, steps=150, batch=32, lr=2e-3, holdout=0.34,
+                      mix=RenderMix(default_quality=0.0, sizes=(64,)))
+    with pytest.raises(ValueError, match="needs the FB model's B"):
+        train_state_encoder(rollouts, replace(cfg, b_weight=1.0), tmp_path / "run", progress=False)
+    plain = train_state_encoder(rollouts, cfg, tmp_path / "run", progress=False)
+    aware = train_state_encoder(rollouts, replace(cfg, b_weight=100.0), tmp_path / "run", progress=False,
+                                backward=backward)
+    frames, states = render_physics("walker", rollouts.physics[:300]), torch.from_numpy(rollouts.states[:300])
+
+    def b_error(encoder: StateEncoder) -> float:
+        pred = torch.from_numpy(encoder.predict(frames))
+        return (1 - torch.nn.functional.cosine_similarity(backward(pred), backward(states), dim=-1)).mean().item()
+
+    assert b_error(aware) < 0.8 * b_error(plain)  # 0.038 against 0.059 when written
+    assert aware.training["config"]["b_weight"] == 100.0
+
+
 def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
     states = rollouts.states
     cfg = StateCNNConfig("walker", 24, size=96, state_mean=states.mean(0).tolist(),

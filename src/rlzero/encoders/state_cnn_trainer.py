@@ -15,6 +15,7 @@ import time
 from collections import Counter
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
@@ -58,6 +59,7 @@ class TrainConfig(Config):
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
     pool: int = 0  # the encoder's ``pool``
     balance: int = 0  # >0: segments centred on steps drawn evenly over this many state clusters, not uniformly
+    b_weight: float = 0.0  # >0: also fit the FB model's B of the predicted state (1 - cosine), with this weight
 
     @classmethod
     def from_dict(cls, d: dict) -> TrainConfig:
@@ -119,8 +121,17 @@ def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
     return x.clamp_(0, 1).view(b, c, h, w)
 
 
-def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True) -> StateEncoder:
-    """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save."""
+def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True,
+                        backward: Callable[[torch.Tensor], torch.Tensor] | None = None) -> StateEncoder:
+    """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save.
+
+    ``backward``: the FB model's B on raw states, needed when ``cfg.b_weight`` > 0. Imitation uses a clip
+    only through the mean of B over its predicted states, and standardised state error weighs every
+    dimension alike (the quadruped's 24 force sensors, which no frame shows, as much as its height), so
+    the B term asks the CNN for the state error that changes B.
+    """
+    if cfg.b_weight > 0 and backward is None:
+        raise ValueError(f"b_weight {cfg.b_weight:g} needs the FB model's B (backward=)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     domain = rollouts.domain
@@ -164,6 +175,11 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
         raise ValueError(f"{cfg.segments} segments leave no {'held-out' if len(hold) == 0 else 'training'} "
                          "segment; use more segments or another holdout share")
     y = torch.from_numpy((targets - mean) / std).float()
+    if cfg.b_weight > 0:
+        mean_t, std_t = torch.from_numpy(mean).float(), torch.from_numpy(std).float()
+        with torch.no_grad():
+            b_target = backward(torch.from_numpy(targets.reshape(-1, targets.shape[-1])).float()).view(
+                *targets.shape[:2], -1)
     gen = torch.Generator().manual_seed(cfg.seed)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps)
@@ -176,13 +192,18 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
         ts = stack_indices(t, k, gap)
         x = torch.from_numpy(frames[seg[:, None].numpy(), ts.numpy()]).permute(0, 1, 4, 2, 3).float().div_(255)
         x = augment(x.flatten(1, 2), gen)
-        loss = F.mse_loss(net(x), y[seg, t])
+        pred = net(x)
+        loss = F.mse_loss(pred, y[seg, t])
+        if cfg.b_weight > 0:
+            b_loss = (1 - F.cosine_similarity(backward(pred * std_t + mean_t), b_target[seg, t], dim=-1)).mean()
+            loss = loss + cfg.b_weight * b_loss
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
         sched.step()
         if step % 200 == 0 or step == cfg.steps - 1:
-            log.append({"step": step, "loss": loss.item(), "minutes": (time.perf_counter() - begin) / 60})
+            log.append({"step": step, "loss": loss.item(), "minutes": (time.perf_counter() - begin) / 60,
+                        **({"b_loss": b_loss.item()} if cfg.b_weight > 0 else {})})
             if progress:
                 print(f"state encoder {domain}: step {step} loss {loss.item():.4f}", flush=True)
         if (time.perf_counter() - begin) / 60 > cfg.max_minutes:

@@ -155,6 +155,8 @@ def ground(
     goal_balance: int = typer.Option(0, help="draw goal states evenly over this many state clusters (0: uniformly)"),
     balance: int = typer.Option(0, help="draw the encoder's segments evenly over this many state clusters "
                                         "(0: uniformly)"),
+    b_weight: float = typer.Option(0.0, help="also fit the FB model's B of the predicted states, with this weight "
+                                              "(0: states only)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -174,6 +176,8 @@ def ground(
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
     if min(goal_balance, balance) < 0:
         fail(f"--goal-balance and --balance must be 0 or a number of clusters, got {goal_balance} and {balance}")
+    if b_weight < 0:
+        fail(f"--b-weight must be 0 or positive, got {b_weight:g}")
     if size < 32 or pool < 0 or max_minutes <= 0:
         fail(f"--size must be at least 32 px, --pool at least 0 and --max-minutes positive, got {size}, {pool} "
              f"and {max_minutes:g}")
@@ -183,7 +187,7 @@ def ground(
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed, goal_balance=goal_balance),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
                                             stack_gap=stack_gap, size=size, pool=pool, balance=balance,
-                                            max_minutes=max_minutes),
+                                            max_minutes=max_minutes, b_weight=b_weight),
                           stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, GroundingError, ValueError, OSError) as exc:

@@ -279,7 +279,11 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
         _check_resumed(encoder_path, "an encoder", stored, asdict(train), ignore=("max_minutes",))
     else:
-        encoder = train_state_encoder(rollouts, train, run, progress=progress)
+        backward = None
+        if train.b_weight > 0:
+            model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
+            backward = lambda s: model.backward_map(model.obs_normalizer(s))  # noqa: E731
+        encoder = train_state_encoder(rollouts, train, run, progress=progress, backward=backward)
     grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
