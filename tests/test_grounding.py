@@ -13,7 +13,7 @@ from rlzero.bfm import FBConfig, FBModel
 from rlzero.data.render import render_physics
 from rlzero.encoders import EncoderError
 from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder, stack_frames
-from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, train_state_encoder
+from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, segment_starts, train_state_encoder
 from rlzero.project.grounding import GroundingConfig, GroundingError, GroundingSet, Rollouts, roll_out
 from rlzero.project.state_index import StateIndex
 
@@ -242,6 +242,21 @@ def test_balanced_goals_and_segments_change_the_draws_and_stay_seeded(rollouts, 
     starts = np.array(json.loads((tmp_path / "run" / "frames.json").read_text())["starts"])
     steps = starts % 1000
     assert len(starts) == 4 and (steps <= 1000 - 20).all()  # every segment inside its episode
+
+
+def test_segments_lie_in_the_episode_drawn_when_rollouts_come_in_several_lockstep_batches():
+    # 4 episodes in batches of 2: rows hold episodes 0, 2, 1, 3, so an episode's id is not its position
+    rollouts = roll_out(tiny_model(), GroundingConfig(episodes=4, z_every=100, batch=2, seed=1),
+                        np.random.default_rng(0).normal(size=(50, 24)).astype(np.float32))
+    assert rollouts.episode[::1000].tolist() != [0, 1, 2, 3]
+    for balance in (0, 3):
+        cfg = TrainConfig(segments=12, segment_length=20, balance=balance)
+        chosen, starts = segment_starts(rollouts, cfg, np.random.default_rng(0))
+        rows = starts[:, None] + np.arange(20)
+        assert (rollouts.episode[rows] == chosen[:, None]).all()  # whole segments of the episode drawn
+        assert (np.diff(rollouts.step[rows], axis=1) == 1).all()
+    with pytest.raises(ValueError, match="whole episodes"):
+        segment_starts(replace(rollouts, step=rollouts.step[::-1].copy()), cfg, np.random.default_rng(0))
 
 
 def test_rendered_segments_are_reused_only_for_the_same_render_mix(rollouts, tmp_path):

@@ -121,6 +121,50 @@ def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
     return x.clamp_(0, 1).view(b, c, h, w)
 
 
+def held_out_episodes(episode: np.ndarray, holdout: float, rng: np.random.Generator) -> np.ndarray:
+    """The episodes kept out of training: the first draw of the training seed's generator, so a benchmark
+    can find them again from the run's seed."""
+    episodes = np.unique(episode)
+    return rng.choice(episodes, size=max(1, int(round(holdout * len(episodes)))), replace=False)
+
+
+def episode_rows(episode: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, int]:
+    """The row of each episode's first step, indexed by episode id, and the episode length.
+
+    Rows need not be in id order (``roll_out`` stores its lockstep batches position by position), but each
+    episode must be whole, its steps contiguous and in order, since segments are cut as runs of rows.
+    """
+    length = int(step.max()) + 1
+    ids, first = np.unique(episode, return_index=True)
+    rows = first[:, None] + np.arange(length)
+    if len(episode) != len(ids) * length or not (np.array_equal(episode[rows], np.repeat(ids[:, None], length, 1))
+                                                 and np.array_equal(step[rows], np.broadcast_to(np.arange(length),
+                                                                                                rows.shape))):
+        raise ValueError(f"rollouts must hold whole episodes of {length} steps, each one's steps contiguous and "
+                         "in order")
+    out = np.full(int(ids.max()) + 1, -1, np.int64)
+    out[ids] = first
+    return out, length
+
+
+def segment_starts(rollouts, cfg: TrainConfig, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(episode, first row) of each training segment, in row order: uniform over episodes and steps, or with
+    ``cfg.balance`` a segment around each step drawn evenly over state clusters, kept inside its episode."""
+    first_row, length = episode_rows(rollouts.episode, rollouts.step)
+    if cfg.balance:
+        centre = rng.choice(len(rollouts.states), cfg.segments, p=cluster_balanced_weights(rollouts.states, cfg.balance,
+                                                                                          cfg.seed))
+        chosen = rollouts.episode[centre].astype(np.int64)
+        offset = np.clip(rollouts.step[centre] - cfg.segment_length // 2, 0, length - cfg.segment_length)
+    else:
+        episodes = np.unique(rollouts.episode)
+        chosen = rng.choice(episodes, size=cfg.segments, replace=cfg.segments > len(episodes)).astype(np.int64)
+        offset = rng.integers(0, length - cfg.segment_length + 1, size=len(chosen))
+    starts = first_row[chosen] + offset
+    order = np.lexsort((starts,))
+    return chosen[order], starts[order]
+
+
 def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True,
                         backward: Callable[[torch.Tensor], torch.Tensor] | None = None) -> StateEncoder:
     """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save.
@@ -136,20 +180,8 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     out.mkdir(parents=True, exist_ok=True)
     domain = rollouts.domain
     rng = np.random.default_rng(cfg.seed)
-    length = int(rollouts.step.max()) + 1
-    episodes = np.unique(rollouts.episode)
-    held_episodes = rng.choice(episodes, size=max(1, int(round(cfg.holdout * len(episodes)))), replace=False)
-    if cfg.balance:  # a segment around each drawn step, kept inside its episode
-        centre = rng.choice(len(rollouts.states), cfg.segments, p=cluster_balanced_weights(rollouts.states, cfg.balance,
-                                                                                          cfg.seed))
-        chosen = rollouts.episode[centre].astype(np.int64)
-        offset = np.clip(rollouts.step[centre] - cfg.segment_length // 2, 0, length - cfg.segment_length)
-        starts = chosen * length + offset
-    else:
-        chosen = rng.choice(episodes, size=cfg.segments, replace=cfg.segments > len(episodes))
-        starts = chosen * length + rng.integers(0, length - cfg.segment_length + 1, size=len(chosen))
-    order = np.lexsort((starts,))
-    chosen, starts = chosen[order], starts[order]
+    held_episodes = held_out_episodes(rollouts.episode, cfg.holdout, rng)
+    chosen, starts = segment_starts(rollouts, cfg, rng)
     cache, cache_meta = out / "frames.npy", out / "frames.json"
     cached = json.loads(cache_meta.read_text()) if cache.exists() and cache_meta.exists() else {}
     key = json.loads(json.dumps({"starts": starts.tolist(), "length": cfg.segment_length, "size": cfg.size,

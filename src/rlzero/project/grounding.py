@@ -107,7 +107,8 @@ def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, prog
             state = np.stack([e.step(a).state for e, a in zip(envs, actions)])
         if progress:
             print(f"grounding {domain}: {first + n}/{cfg.episodes} episodes", flush=True)
-    # step-major lists -> episode-major rows (each episode's steps contiguous, in order)
+    # step-major lists -> episode-major rows: each episode's steps contiguous and in order; episodes by position in
+    # their batch, then batch (ids 0, 50, 100, 150, 1, ... for 4 batches of 50), so an id is not its place
     arrays = {k: np.stack(v, 1).reshape(-1, *np.shape(v[0])[1:]) for k, v in out.items()}
     return Rollouts(domain, arrays["states"].astype(np.float32), arrays["physics"], arrays["episode"], arrays["step"],
                     arrays["segment"], np.stack(z_table).astype(np.float32))
