@@ -122,8 +122,7 @@ def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
 
 
 def held_out_episodes(episode: np.ndarray, holdout: float, rng: np.random.Generator) -> np.ndarray:
-    """The episodes kept out of training: the first draw of the training seed's generator, so a benchmark
-    can find them again from the run's seed."""
+    """The episodes kept out of training (their segments measure the residuals): the first draw of ``rng``."""
     episodes = np.unique(episode)
     return rng.choice(episodes, size=max(1, int(round(holdout * len(episodes)))), replace=False)
 
