@@ -123,7 +123,8 @@ def test_prompt_shows_the_retrieved_clips_and_the_behaviour(page):
 
 def _post(url: str, path: str, body, headers: dict) -> tuple[int, dict]:
     host, port = url.removeprefix("http://").split(":")
-    conn = http.client.HTTPConnection(host, int(port), timeout=30)
+    # a functional check, not a latency one: 4 prompts on 2 workers took over 30 s on a slow machine
+    conn = http.client.HTTPConnection(host, int(port), timeout=120)
     conn.request("POST", path, body=body, headers=headers, encode_chunked="Content-Length" not in headers)
     response = conn.getresponse()
     return response.status, json.loads(response.read())
