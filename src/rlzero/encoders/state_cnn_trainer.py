@@ -135,7 +135,7 @@ def episode_rows(episode: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, int
     """
     length = int(step.max()) + 1
     ids, first = np.unique(episode, return_index=True)
-    rows = first[:, None] + np.arange(length)
+    rows = np.minimum(first[:, None] + np.arange(length), len(episode) - 1)  # a short last episode fails below
     if len(episode) != len(ids) * length or not (np.array_equal(episode[rows], np.repeat(ids[:, None], length, 1))
                                                  and np.array_equal(step[rows], np.broadcast_to(np.arange(length),
                                                                                                 rows.shape))):
