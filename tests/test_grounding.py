@@ -116,6 +116,8 @@ def test_state_encoder_learns_and_round_trips(rollouts, tmp_path):
     # held-out residual in std units: 1.0 is predicting the mean; the CNN must do better on the visible state
     residual = np.asarray(encoder.cfg.residual)
     assert residual.min() < 0.8
+    held = encoder.training["held_out_episode_ids"]  # recorded, so a held-out benchmark need not re-derive them
+    assert len(held) == encoder.training["held_out_episodes"] == 1 and set(held) <= set(rollouts.episode.tolist())
     back = StateEncoder.load(tmp_path / "run" / "encoder", expected_domain="walker")
     frames = render_physics("walker", rollouts.physics[:5])
     np.testing.assert_allclose(back.predict(frames), encoder.predict(frames), rtol=1e-5, atol=1e-5)

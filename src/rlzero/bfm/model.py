@@ -70,12 +70,14 @@ class FBModel(nn.Module):
             raise ValueError(f"states have dimension {s.shape[-1]}, the model expects {self.cfg.obs_dim}")
         return s
 
+    def backward_raw(self, states: torch.Tensor) -> torch.Tensor:
+        """B of raw states, with gradients: for a loss that flows through B (the state encoder's B term)."""
+        return self.backward_map(self.obs_normalizer(states))
+
     @torch.no_grad()
     def backward_torch(self, states: torch.Tensor, chunk: int = 16384) -> torch.Tensor:
         """B of a ``[n, obs_dim]`` tensor, in chunks so that whole datasets fit in memory."""
-        out = [
-            self.backward_map(self.obs_normalizer(states[i : i + chunk])) for i in range(0, states.shape[0], chunk)
-        ]
+        out = [self.backward_raw(states[i : i + chunk]) for i in range(0, states.shape[0], chunk)]
         return torch.cat(out) if out else torch.zeros(0, self.cfg.z_dim)
 
     def backward(self, states: ArrayLike) -> np.ndarray:

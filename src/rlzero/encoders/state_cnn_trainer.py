@@ -246,7 +246,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     encoder.training = {"config": asdict(cfg), "steps": step + 1,
                         "minutes": round((time.perf_counter() - begin) / 60, 1), "train_segments": len(train),
                         "held_out_segments": len(hold), "held_out_episodes": len(held_episodes),
-                        "final_loss": log[-1]["loss"],
+                        "held_out_episode_ids": sorted(int(e) for e in held_episodes), "final_loss": log[-1]["loss"],
                         "held_out_mse": float((residual**2).mean()),
                         "render_settings": dict(Counter(f"{s['quality']}-{s['size']}" + ("-h264" if "h264" in s else "")
                                                         for s in settings))}

@@ -283,7 +283,7 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
         backward = None
         if train.b_weight > 0:
             model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
-            backward = lambda s: model.backward_map(model.obs_normalizer(s))  # noqa: E731
+            backward = model.backward_raw
         encoder = train_state_encoder(rollouts, train, run, progress=progress, backward=backward)
     grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir))
     if publish is not None:
