@@ -92,7 +92,7 @@ class MatchingSample:
             raise ValueError(f"starts {cfg.starts!r} need reset states: build the sample with the same config")
         starts = {"clip": [s.numpy()], "resets": [self.resets], "both": [self.resets, s.numpy()]}[cfg.starts]
         with torch.no_grad():
-            target = model.backward_map(model.obs_normalizer(s)).mean(0)
+            target = model.backward_raw(s).mean(0)
             obs = model.obs_normalizer(torch.from_numpy(np.concatenate(starts)))
         z = project_z(target).clone().requires_grad_(True)
         # Adam's update, written out: torch.optim imports torch._dynamo on first use, 1.3 s of a request
