@@ -295,35 +295,3 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
     meta_path.write_text(json.dumps(meta))
     with pytest.raises(GroundingError, match="training record cannot be read.*from_a_newer_version"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=train)
-
-
-def test_an_ensemble_predicts_its_members_mean_and_round_trips(rollouts, tmp_path):
-    from rlzero.encoders.state_cnn import StateEncoderEnsemble, load_state_encoder
-
-    states = rollouts.states
-    cfg = StateCNNConfig("walker", 24, state_mean=states.mean(0).tolist(), state_std=(states.std(0) + 1e-6).tolist(),
-                         residual=[0.5] * 24)
-    members = []
-    for seed in (0, 1):
-        torch.manual_seed(seed)
-        members.append(StateEncoder(cfg))
-    ensemble = StateEncoderEnsemble(members)
-    frames = render_physics("walker", rollouts.physics[:5])
-    mean = (members[0].predict(frames) + members[1].predict(frames)) / 2
-    assert not np.allclose(members[0].predict(frames), members[1].predict(frames))
-    np.testing.assert_allclose(ensemble.predict(frames), mean, rtol=1e-5, atol=1e-5)
-    ensemble.save(tmp_path / "ens")
-    back = load_state_encoder(tmp_path / "ens", expected_domain="walker")
-    assert isinstance(back, StateEncoderEnsemble) and back.spec["members"] == 2
-    np.testing.assert_allclose(back.predict(frames), mean, rtol=1e-5, atol=1e-5)
-    assert isinstance(load_state_encoder(tmp_path / "ens" / "member0"), StateEncoder)  # a single one loads as before
-    grounding = GroundingSet.from_rollouts(rollouts, 4, GroundingConfig(), "tiny").save(tmp_path / "grounding")
-    assert StateIndex.load("walker", grounding, tmp_path / "ens").spec["members"] == 2
-    with pytest.raises(EncoderError, match="not cheetah"):
-        load_state_encoder(tmp_path / "ens", expected_domain="cheetah")
-    with pytest.raises(EncoderError, match="members differ"):
-        StateEncoderEnsemble([members[0], StateEncoder(replace(cfg, k=2))])
-    meta = json.loads((tmp_path / "ens" / "config.json").read_text())
-    (tmp_path / "ens" / "config.json").write_text(json.dumps({**meta, "members": ["../elsewhere"]}))
-    with pytest.raises(EncoderError, match="'members' must list"):
-        load_state_encoder(tmp_path / "ens")

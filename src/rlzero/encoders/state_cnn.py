@@ -17,7 +17,6 @@ Model folder: ``config.json`` (architecture, statistics, training record) + ``mo
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -27,7 +26,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..files import atomic_write_text, load_model_weights, read_model_folder, save_model_folder
+from ..files import read_model_folder, load_model_weights, save_model_folder
 from .base import EncoderError, check_frames, resize_batch
 
 FORMAT = "rlzero-state-cnn"
@@ -146,73 +145,3 @@ class StateEncoder:
         encoder = cls(cfg, net)
         encoder.training = meta.get("training", {})
         return encoder
-
-
-ENSEMBLE_FORMAT = "rlzero-state-cnn-ensemble"
-
-
-class StateEncoderEnsemble:
-    """Several state encoders of one domain read as one: the mean of their predicted states.
-
-    Builds of the same recipe differ by chance more than the recipe changes measured (session 23: 0.22 of
-    reward inference between two builds on the same cells), and the closed form's z follows each build's
-    errors; the mean of several builds keeps what they agree on. States are compared in the first member's
-    scaled space. Folder: ``config.json`` naming the member folders beside it, each a :class:`StateEncoder`.
-    """
-
-    name = StateEncoder.name
-
-    def __init__(self, members: list[StateEncoder]) -> None:
-        if not members:
-            raise EncoderError("an ensemble needs at least one state encoder")
-        first = members[0].cfg
-        for m in members[1:]:
-            got = (m.cfg.domain, m.cfg.state_dim, m.cfg.k, m.cfg.gap, m.cfg.size)
-            if got != (first.domain, first.state_dim, first.k, first.gap, first.size):
-                raise EncoderError(f"ensemble members differ: (domain, state_dim, k, gap, size) {got} against "
-                                   f"{(first.domain, first.state_dim, first.k, first.gap, first.size)}")
-        self.members = members
-        self.cfg = first
-        self.training = {"members": [m.training for m in members]}
-
-    @property
-    def spec(self) -> dict[str, Any]:
-        return {**self.members[0].spec, "members": len(self.members)}
-
-    def encode_states(self, states: np.ndarray) -> np.ndarray:
-        return self.members[0].encode_states(states)
-
-    def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
-        """The members' mean predicted state per frame stack (T, state_dim)."""
-        return np.mean([m.predict(frames, batch) for m in self.members], axis=0, dtype=np.float32)
-
-    def encode_clip(self, frames: np.ndarray) -> np.ndarray:
-        return self.encode_states(self.predict(frames))
-
-    def save(self, folder: str | os.PathLike) -> Path:
-        """Each member in ``folder/member<i>``, then ``config.json`` naming them (written last, atomically)."""
-        folder = Path(folder)
-        names = [f"member{i}" for i in range(len(self.members))]
-        for name, member in zip(names, self.members):
-            member.save(folder / name)
-        meta = {"format": ENSEMBLE_FORMAT, "version": FORMAT_VERSION, "domain": self.cfg.domain, "members": names}
-        atomic_write_text(folder / "config.json", json.dumps(meta, indent=2))
-        return folder
-
-
-def load_state_encoder(folder: str | os.PathLike, expected_domain: str | None = None
-                       ) -> StateEncoder | StateEncoderEnsemble:
-    """A state encoder folder, single or ensemble (its ``config.json`` says which)."""
-    path = Path(folder) / "config.json"
-    try:
-        meta = json.loads(path.read_text()) if path.is_file() else {}
-    except json.JSONDecodeError as err:
-        raise EncoderError(f"{path}: not JSON: {err}") from err
-    if not isinstance(meta, dict) or meta.get("format") != ENSEMBLE_FORMAT:
-        return StateEncoder.load(folder, expected_domain)
-    if meta.get("version") != FORMAT_VERSION:
-        raise EncoderError(f"{path}: version {meta.get('version')!r} is not supported (expected {FORMAT_VERSION})")
-    names = meta.get("members")
-    if not isinstance(names, list) or not names or not all(isinstance(n, str) and "/" not in n for n in names):
-        raise EncoderError(f"{path}: 'members' must list the member folders beside it")
-    return StateEncoderEnsemble([StateEncoder.load(Path(folder) / n, expected_domain) for n in names])

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..artifacts import grounding_dir, state_encoder_dir
 from ..data.render import render_physics
-from ..encoders.state_cnn import StateEncoder, StateEncoderEnsemble, load_state_encoder
+from ..encoders.state_cnn import StateEncoder
 from .grounding import GroundingSet
 from .projection import Projection
 from .video import resize_frames, to_rgb_frames
@@ -60,8 +60,7 @@ class StateIndex(GroundingProjector):
     #: (cheetah's fast runs lowest, benchmarks/results/grounding_quality.json)
     low_similarity = 0.2
 
-    def __init__(self, grounding: GroundingSet, encoder: StateEncoder | StateEncoderEnsemble,
-                 snap: bool = False) -> None:
+    def __init__(self, grounding: GroundingSet, encoder: StateEncoder, snap: bool = False) -> None:
         import faiss
 
         if grounding.domain != encoder.cfg.domain:
@@ -81,7 +80,7 @@ class StateIndex(GroundingProjector):
     def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None,
              snap: bool = False) -> StateIndex:
         return cls(GroundingSet.load(grounding or grounding_dir(domain), expected_domain=domain),
-                   load_state_encoder(encoder or state_encoder_dir(domain), expected_domain=domain), snap)
+                   StateEncoder.load(encoder or state_encoder_dir(domain), expected_domain=domain), snap)
 
     @property
     def spec(self) -> dict:
