@@ -113,8 +113,9 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
               f"({ret.mean / reference.mean:.2f})", flush=True)
 
     if args.predicted:  # the state encoder's predictions imitated as they are, not snapped to the grounding set
+        enc = rz.projector.encoder.cfg
         imitated("state-cnn predicted states (not snapped), closed_form",
-                 rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames))))
+                 rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames), enc.size, enc.crop)))
     if args.oracle:  # the clip's true states imitated: what a perfect projection would give
         imitated("true states, closed_form (oracle projection)", clip.states)
     row["minutes"] = (time.perf_counter() - t0) / 60

@@ -16,6 +16,7 @@ from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder, stack_frames
 from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, segment_starts, train_state_encoder
 from rlzero.project.grounding import GroundingConfig, GroundingError, GroundingSet, Rollouts, roll_out
 from rlzero.project.state_index import StateIndex
+from rlzero.project.video import resize_frames
 
 
 def tiny_model(domain: str = "walker") -> FBModel:
@@ -166,6 +167,29 @@ def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
     assert seen == [(6, 96, 96, 3)] and projection.query_frames.shape == (6, 64, 64, 3)
     with pytest.raises(EncoderError, match="96x96"):
         Spy(cfg).predict(clip[:, :64, :64])
+
+
+def test_an_encoder_that_crops_reads_the_centre_of_queries_and_of_its_training_renders(rollouts):
+    from rlzero.encoders.state_cnn_trainer import render_segments
+
+    states = rollouts.states
+    cfg = StateCNNConfig("walker", 24, crop=0.5, state_mean=states.mean(0).tolist(),
+                         state_std=(states.std(0) + 1e-6).tolist(), residual=[0.5] * 24)
+    seen = []
+
+    class Spy(StateEncoder):
+        def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
+            seen.append(frames)
+            return super().predict(frames, batch)
+
+    index = StateIndex(GroundingSet.from_rollouts(rollouts, 4, GroundingConfig(), "tiny"), Spy(cfg))
+    clip = render_physics("walker", rollouts.physics[:4], 128, False)
+    index.project(clip, with_frames=False)
+    np.testing.assert_array_equal(seen[0], resize_frames(clip, 64, 0.5))
+    assert np.abs(seen[0].astype(int) - resize_frames(clip, 64).astype(int)).mean() > 5  # zoomed, not the whole
+    mix = RenderMix(default_quality=1.0, sizes=(128,))  # the clip's quality and size
+    frames, _ = render_segments("walker", rollouts.physics, np.array([0]), 4, mix, seed=0, crop=0.5)
+    np.testing.assert_array_equal(frames[0], resize_frames(clip, 64, 0.5))  # trained on what queries become
 
 
 def test_pooling_keeps_the_head_of_a_larger_input_small_and_changes_nothing_at_64_px():

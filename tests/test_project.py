@@ -110,6 +110,11 @@ def test_odd_frames_are_converted_or_refused(walker, walker_index):
     proj = project_video([big], walker_index)
     assert proj.indices[0] == L and proj.similarities[0] > 0.99
     assert resize_frames([np.zeros((30, 50, 3), np.uint8)]).shape == (1, 64, 64, 3)
+    boxed = np.zeros((100, 140, 3), np.uint8)
+    boxed[25:75, 45:95] = 255  # a white square of half the frame's height, centred
+    assert resize_frames([boxed], 32, crop=0.5).min() == 255 and resize_frames([boxed], 32).min() == 0
+    with pytest.raises(VideoError, match="crop"):
+        resize_frames([boxed], 32, crop=0.0)
     for bad, match in ((np.zeros((2, 8, 8, 2)), "shape"), (np.full((1, 8, 8, 3), 300.0), "float values"),
                        ([], "no frames"), (np.zeros((8, 8)), "sequence of frames"),
                        (np.full((1, 8, 8, 3), np.nan), "NaN")):

@@ -46,6 +46,7 @@ class StateCNNConfig:
     channels: tuple[int, ...] = (16, 32, 64, 64)
     hidden: int = 256
     pool: int = 0  # >0: the conv features are average-pooled to pool x pool (a larger input keeps a small head)
+    crop: float = 1.0  # the central share of a (square) frame it reads: <1 zooms on a small, centred body
     state_mean: list[float] = field(default_factory=list)
     state_std: list[float] = field(default_factory=list)
     residual: list[float] = field(default_factory=list)  # held-out RMS error per dim, in std units
@@ -114,11 +115,12 @@ class StateEncoder:
 
     @torch.inference_mode()
     def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
-        """Predicted states (T, state_dim) of a clip's 64x64 uint8 frames, one per frame stack."""
+        """Predicted states (T, state_dim) of a clip's uint8 frames as ``resize_frames(rgb, cfg.size, cfg.crop)``
+        makes them, one per frame stack."""
         frames = check_frames(frames)
         if frames.shape[1:3] != (self.cfg.size, self.cfg.size):
             raise EncoderError(f"the state encoder reads {self.cfg.size}x{self.cfg.size} frames, got {frames.shape[1:3]}; "
-                               "resize them with rlzero.project.video.resize_frames")
+                               "resize them with rlzero.project.video.resize_frames(frames, size, crop)")
         stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k, self.cfg.gap)
         out = torch.cat([self.net(stacks[i : i + batch]) for i in range(0, len(stacks), batch)]).numpy()
         return out * np.asarray(self.cfg.state_std, np.float32) + self._mean

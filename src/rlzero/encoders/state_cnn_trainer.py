@@ -58,6 +58,7 @@ class TrainConfig(Config):
     stack_gap: int = 1  # the encoder's ``gap`` (:class:`~rlzero.encoders.state_cnn.StateCNNConfig`)
     size: int = 64  # the encoder's input side (px): segments are rendered, and queries resized, to it
     pool: int = 0  # the encoder's ``pool``
+    crop: float = 1.0  # the encoder's ``crop``: segments are rendered, and queries resized, through it
     balance: int = 0  # >0: segments centred on steps drawn evenly over this many state clusters, not uniformly
     b_weight: float = 0.0  # >0: also fit the FB model's B of the predicted state (1 - cosine), with this weight
 
@@ -73,9 +74,10 @@ class TrainConfig(Config):
 
 
 def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length: int, mix: RenderMix,
-                    seed: int, progress: bool = False, size: int = 64) -> tuple[np.ndarray, list[dict]]:
+                    seed: int, progress: bool = False, size: int = 64,
+                    crop: float = 1.0) -> tuple[np.ndarray, list[dict]]:
     """Frames (segments, length, size, size, 3) of ``physics[start:start+length]`` per start, one setting each
-    (its source size drawn from ``mix``, then resized to ``size`` as every query is)."""
+    (its source size drawn from ``mix``, then cropped and resized to ``size`` as every query is)."""
     from ..project.video import h264_round_trip, resize_frames
 
     rng = np.random.default_rng(seed)
@@ -92,7 +94,7 @@ def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length
         if mix.h264 > 0 and rng.random() < mix.h264:  # drawn only when asked: the other settings stay as they were
             setting["h264"] = round(float(rng.uniform(2, 8)), 1)
             frames = h264_round_trip(frames, setting["h264"])
-        out[i] = resize_frames(frames, size)
+        out[i] = resize_frames(frames, size, crop)
         settings.append(setting)
         if progress and (i + 1) % 50 == 0:
             print(f"render {domain}: {i + 1}/{len(starts)} segments", flush=True)
@@ -184,13 +186,13 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     cache, cache_meta = out / "frames.npy", out / "frames.json"
     cached = json.loads(cache_meta.read_text()) if cache.exists() and cache_meta.exists() else {}
     key = json.loads(json.dumps({"starts": starts.tolist(), "length": cfg.segment_length, "size": cfg.size,
-                                 "mix": asdict(cfg.mix), "seed": cfg.seed}))  # as the cache reads back
+                                 "crop": cfg.crop, "mix": asdict(cfg.mix), "seed": cfg.seed}))  # as read back
     if all(cached.get(k) == v for k, v in key.items()):  # the frames these settings render, not another mix's
         frames = np.load(cache, allow_pickle=False)
         settings = cached["settings"]
     else:
         frames, settings = render_segments(domain, rollouts.physics, starts, cfg.segment_length, cfg.mix, cfg.seed,
-                                           progress, cfg.size)
+                                           progress, cfg.size, cfg.crop)
         with atomic_path(cache) as tmp:
             np.save(tmp, frames)
         atomic_write_text(cache_meta, json.dumps({**key, "settings": settings}))
@@ -198,7 +200,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
     targets = rollouts.states[idx]  # (segments, length, state_dim)
     mean, std = rollouts.states.mean(0), rollouts.states.std(0) + 1e-6
     net_cfg = StateCNNConfig(domain, rollouts.states.shape[1], gap=cfg.stack_gap, size=cfg.size, pool=cfg.pool,
-                             state_mean=mean.tolist(), state_std=std.tolist())
+                             crop=cfg.crop, state_mean=mean.tolist(), state_std=std.tolist())
     net = StateCNN(net_cfg)
     held = np.isin(chosen, held_episodes)
     hold, train = np.flatnonzero(held), np.flatnonzero(~held)

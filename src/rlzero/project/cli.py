@@ -152,6 +152,7 @@ def ground(
     stack_gap: int = typer.Option(1, help="control steps between the encoder's stacked frames"),
     size: int = typer.Option(64, help="the encoder's input side in pixels"),
     pool: int = typer.Option(0, help="average-pool the encoder's conv features to pool x pool (0: no pooling)"),
+    crop: float = typer.Option(1.0, help="the central share of each (square) frame the encoder reads (1: all)"),
     goal_balance: int = typer.Option(0, help="draw goal states evenly over this many state clusters (0: uniformly)"),
     balance: int = typer.Option(0, help="draw the encoder's segments evenly over this many state clusters "
                                         "(0: uniformly)"),
@@ -178,16 +179,16 @@ def ground(
         fail(f"--goal-balance and --balance must be 0 or a number of clusters, got {goal_balance} and {balance}")
     if b_weight < 0:
         fail(f"--b-weight must be 0 or positive, got {b_weight:g}")
-    if size < 32 or pool < 0 or max_minutes <= 0:
-        fail(f"--size must be at least 32 px, --pool at least 0 and --max-minutes positive, got {size}, {pool} "
-             f"and {max_minutes:g}")
+    if size < 32 or pool < 0 or max_minutes <= 0 or not 0 < crop <= 1:
+        fail(f"--size must be at least 32 px, --pool at least 0, --max-minutes positive and --crop in (0, 1], got "
+             f"{size}, {pool}, {max_minutes:g} and {crop:g}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed, goal_balance=goal_balance),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
-                                            stack_gap=stack_gap, size=size, pool=pool, balance=balance,
-                                            max_minutes=max_minutes, b_weight=b_weight),
+                                            stack_gap=stack_gap, size=size, pool=pool, crop=crop,
+                                            balance=balance, max_minutes=max_minutes, b_weight=b_weight),
                           stride=stride,
                           model_dir=model, publish=artifacts_root() if publish else None)
     except (EncoderError, GroundingError, ValueError, OSError) as exc:

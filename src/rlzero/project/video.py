@@ -163,13 +163,16 @@ def to_rgb_frames(frames: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]
     return out
 
 
-def resize_frames(frames: Sequence[np.ndarray], size: int = 64) -> np.ndarray:
+def resize_frames(frames: Sequence[np.ndarray], size: int = 64, crop: float = 1.0) -> np.ndarray:
     """uint8 RGB frames of any size -> (N, size, size, 3): centre-cropped to a square, then resized
-    (antialiased), so a query frame looks like a dataset frame before any encoder sees it."""
+    (antialiased), so a query frame looks like a dataset frame before any encoder sees it. ``crop`` < 1
+    keeps only the square's central share: an encoder that zooms on a small, centred body."""
+    if not 0 < crop <= 1:
+        raise VideoError(f"crop must be in (0, 1], got {crop:g}")
     out = np.empty((len(frames), size, size, 3), np.uint8)
     for i, frame in enumerate(frames):
         h, w = frame.shape[:2]
-        s = min(h, w)
+        s = max(1, round(min(h, w) * crop))
         top, left = (h - s) // 2, (w - s) // 2
         frame = frame[top : top + s, left : left + s]
         if s != size:
