@@ -52,26 +52,6 @@ def test_physics_set_get_gives_identical_frame_and_state(domain):
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
-def test_the_rates_are_what_a_body_brought_to_rest_zeroes(domain):
-    env = make(domain, seed=0)
-    env.reset()
-    for a in np.random.default_rng(0).uniform(-1, 1, (30, DIMS[domain][1])):
-        env.step(a)
-    moving, physics = env.observe(), env.physics_state()  # qpos, qvel, act
-    model = env.physics.model
-    physics[model.nq : model.nq + model.nv] = 0
-    env.set_physics_state(physics)
-    resting = env.observe()
-    rates = np.zeros(len(moving), bool)
-    for start, stop in env.spec.rates:
-        rates[start:stop] = True
-    zeroed = (np.abs(resting) < 1e-6) & (np.abs(moving) > 1e-4)
-    assert rates.any() and np.array_equal(zeroed, rates)  # every rate, and nothing else
-    at_rest = env.spec.at_rest(moving[None])[0]
-    assert np.array_equal(at_rest[rates], resting[rates]) and np.array_equal(at_rest[~rates], moving[~rates])
-
-
-@pytest.mark.parametrize("domain", DOMAINS)
 def test_relabelled_rewards_equal_online_rewards(domain):
     for task in get_domain(domain).spec.tasks:
         env = make(domain, task=task, seed=3)

@@ -14,7 +14,7 @@ from rlzero.encoders.pixels import PixelEncoder
 from rlzero.project import (EmbeddingError, IndexMismatchError, ProjectionIndex, VideoError, build_index,
                             chunked_search, load_video, project_video, stack_embeddings, to_rgb_frames)
 from rlzero.project.index import fill_faiss_index, new_faiss_index
-from rlzero.project.video import resize_frames, still_frames
+from rlzero.project.video import resize_frames
 
 L = 40  # steps per tiny episode
 
@@ -120,19 +120,6 @@ def test_odd_frames_are_converted_or_refused(walker, walker_index):
                        (np.full((1, 8, 8, 3), np.nan), "NaN")):
         with pytest.raises(VideoError, match=match):
             project_video(bad, walker_index)
-
-
-def test_still_frames_are_those_whose_stack_shows_no_change():
-    rng = np.random.default_rng(0)
-    moving = rng.integers(0, 256, (6, 16, 16, 3), dtype=np.uint8)  # every frame another picture
-    held = np.repeat(moving[:1], 6, axis=0)
-    assert still_frames(held, k=3).all() and not still_frames(moving, k=3).any()  # the first frame too
-    then = np.concatenate([held[:4], moving[1:3]])  # still for 4 frames, then moving
-    assert still_frames(then, k=3).tolist() == [True] * 4 + [False] * 2
-    assert still_frames(then, k=3, gap=2).tolist() == [True] * 4 + [False] * 2
-    assert still_frames(then[:1], k=3).tolist() == [True]  # one frame: a photo
-    noisy = np.clip(held.astype(int) + rng.integers(-1, 2, held.shape), 0, 255).astype(np.uint8)
-    assert still_frames(noisy, k=3).all()  # compression's flicker of a pixel level or so is not motion
 
 
 def test_a_video_shorter_than_k_repeats_its_first_frame(walker, walker_index):

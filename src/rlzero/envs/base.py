@@ -28,14 +28,6 @@ class DomainSpec:
     tasks: tuple[str, ...]
     camera_id: int = 0
     episode_length: int = 1000
-    rates: tuple[tuple[int, int], ...] = ()  # state slices that are rates of change (0 for a body at rest)
-
-    def at_rest(self, states: np.ndarray) -> np.ndarray:
-        """``states`` with every rate set to 0: the same poses, not moving (a still frame shows no speed)."""
-        out = np.array(states, dtype=np.float32, copy=True)
-        for start, stop in self.rates:
-            out[..., start:stop] = 0.0
-        return out
 
 
 @dataclass(frozen=True)

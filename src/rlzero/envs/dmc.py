@@ -14,12 +14,9 @@ from dm_control.utils import rewards
 
 from .base import Domain, DomainSpec
 
-WALKER = DomainSpec("walker", 24, 6, ("stand", "walk", "run", "flip"), rates=((15, 24),))  # velocity
-CHEETAH = DomainSpec("cheetah", 17, 6, ("run", "run_backward", "walk", "walk_backward"), rates=((8, 17),))
-# egocentric_state is hinge angles (16), their speeds (16) and actuator states (12); then the torso's velocity
-# (3), upright (1), accelerometer (3), gyro (3) and foot forces (24)
-QUADRUPED = DomainSpec("quadruped", 78, 12, ("stand", "walk", "run", "jump"), camera_id=2,
-                       rates=((16, 32), (44, 47), (51, 54)))
+WALKER = DomainSpec("walker", 24, 6, ("stand", "walk", "run", "flip"))
+CHEETAH = DomainSpec("cheetah", 17, 6, ("run", "run_backward", "walk", "walk_backward"))
+QUADRUPED = DomainSpec("quadruped", 78, 12, ("stand", "walk", "run", "jump"), camera_id=2)
 
 
 

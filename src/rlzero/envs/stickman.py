@@ -18,7 +18,7 @@ from dm_control.utils import rewards
 
 from .base import Domain, DomainSpec
 
-SPEC = DomainSpec("stickman", 44, 10, ("stand", "walk", "run"), rates=((31, 44),))  # velocity
+SPEC = DomainSpec("stickman", 44, 10, ("stand", "walk", "run"))
 
 _XML_PATH = pathlib.Path(__file__).parent / "assets" / "stickman.xml"
 

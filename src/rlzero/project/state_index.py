@@ -26,10 +26,9 @@ import numpy as np
 from ..artifacts import grounding_dir, state_encoder_dir
 from ..data.render import render_physics
 from ..encoders.state_cnn import StateEncoder
-from ..envs import get_domain
 from .grounding import GroundingSet
 from .projection import Projection
-from .video import resize_frames, still_frames, to_rgb_frames
+from .video import resize_frames, to_rgb_frames
 
 ENCODER_NAME = "state-cnn"
 NEIGHBOURS = 8  # kept per frame: where the projection landed, for the behaviours it suggests
@@ -76,11 +75,6 @@ class StateIndex(GroundingProjector):
         vectors = np.ascontiguousarray(encoder.encode_states(grounding.states))
         self._faiss = faiss.IndexFlatL2(vectors.shape[1])
         self._faiss.add(vectors)
-        rates = np.zeros(encoder.cfg.state_dim, bool)
-        for start, stop in get_domain(self.domain).spec.rates:
-            rates[start:stop] = True
-        self._pose_dims = np.flatnonzero(~rates)
-        self._pose_faiss = None
 
     @classmethod
     def load(cls, domain: str, grounding: str | Path | None = None, encoder: str | Path | None = None,
@@ -105,44 +99,21 @@ class StateIndex(GroundingProjector):
         d2, rows = self._faiss.search(np.ascontiguousarray(queries, dtype=np.float32), topk)
         return d2, rows
 
-    def search_poses(self, queries: np.ndarray, topk: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """As :meth:`search`, over the dimensions that are not rates: a still frame's speed is known (none),
-        and the stored states, all reached in motion, would be compared on it. Built at the first call."""
-        if self._pose_faiss is None:
-            import faiss
-
-            vectors = np.ascontiguousarray(self.encoder.encode_states(self.grounding.states)[:, self._pose_dims])
-            self._pose_faiss = faiss.IndexFlatL2(vectors.shape[1])
-            self._pose_faiss.add(vectors)
-        return self._pose_faiss.search(np.ascontiguousarray(queries[:, self._pose_dims], dtype=np.float32), topk)
-
     def project(self, frames: Sequence[np.ndarray] | np.ndarray, with_frames: bool = True) -> Projection:
         """Each frame of ``frames`` (any size, gray/RGB/RGBA) -> its predicted state and nearest grounding state;
-        ``Projection.states`` holds the predictions (or, with ``snap``, the nearest states). A frame whose
-        stack shows no change is a body at rest: its rates are set to 0 and it is searched by pose."""
+        ``Projection.states`` holds the predictions (or, with ``snap``, the nearest states)."""
         rgb = to_rgb_frames(frames)
         small = resize_frames(rgb)  # what the picture shows beside the 64 px renders of the retrieved states
         size, crop = self.encoder.cfg.size, self.encoder.cfg.crop
         same = (size, crop) == (small.shape[1], 1.0)
         predicted = self.encoder.predict(small if same else resize_frames(rgb, size, crop))
-        still = still_frames(small, self.encoder.cfg.k, self.encoder.cfg.gap)
-        at_rest = get_domain(self.domain).spec.at_rest
-        predicted[still] = at_rest(predicted[still])
-        queries = self.encoder.encode_states(predicted)
-        d2, neighbours = self.search(queries, NEIGHBOURS)
-        dims = np.full(len(queries), self.encoder.cfg.state_dim)
-        if still.any():
-            d2[still], neighbours[still] = self.search_poses(queries[still], NEIGHBOURS)
-            dims[still] = len(self._pose_dims)
+        d2, neighbours = self.search(self.encoder.encode_states(predicted), NEIGHBOURS)
         rows, d2 = neighbours[:, 0], d2[:, 0]
-        sims = np.exp(-0.5 * d2 / dims).astype(np.float32)
+        sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
         physics = self.grounding.physics(rows)
         states = self.grounding.states[rows] if self.snap else predicted.astype(np.float32)
-        if self.snap:
-            states[still] = at_rest(states[still])
         projection = Projection(states, physics, rows, sims, np.ones(len(rows), bool), small, None, neighbours)
-        projection.info = {"imitated": "nearest grounding states" if self.snap else "predicted states",
-                           "frames_at_rest": int(still.sum())}
+        projection.info = {"imitated": "nearest grounding states" if self.snap else "predicted states"}
         if with_frames:
             projection.retrieved_frames = render_physics(self.domain, physics)
         return projection

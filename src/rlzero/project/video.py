@@ -183,27 +183,6 @@ def resize_frames(frames: Sequence[np.ndarray], size: int = 64, crop: float = 1.
     return out
 
 
-STILL_LEVEL = 25  # a pixel has changed when a channel moves by more than this (of 255): not compression's flicker
-STILL_SHARE = 0.002  # a step is still when fewer than this share of its 64 px frame's pixels changed (8 of 4,096)
-
-
-def still_frames(frames: np.ndarray, k: int, gap: int = 1) -> np.ndarray:
-    """(T,) True where a frame's stack (its k frames ``gap`` apart) shows no motion: in every step between
-    consecutive frames it spans, fewer than :data:`STILL_SHARE` of the pixels changed. A body's slowest
-    visible motion moves an edge, which changes a few pixels a lot, so a count of changed pixels tells it from
-    noise where the mean change does not (a running cheetah's mean change is under 1 level in a third of its
-    frames). A stack reaching back past the clip's start is judged on the steps the clip has; one frame is a photo."""
-    frames = np.asarray(frames, np.int16)
-    if len(frames) < 2:
-        return np.ones(len(frames), bool)
-    changed = (np.abs(np.diff(frames, axis=0)).max(-1) > STILL_LEVEL).mean(axis=(1, 2))  # step i: frame i -> i + 1
-    moving = np.concatenate([[0], np.cumsum(changed >= STILL_SHARE)])
-    t = np.arange(len(frames))
-    hi = np.maximum(1, t)  # the steps moving[lo:hi] lead into frame t (into frame 1, for the first frame)
-    lo = np.minimum(np.maximum(0, t - (k - 1) * gap), hi - 1)
-    return moving[hi] == moving[lo]
-
-
 def same_size(frames: Sequence[np.ndarray]) -> np.ndarray:
     """Frames stacked into one array; refuses a sequence whose frames differ in size."""
     shapes = {f.shape for f in frames}
