@@ -157,6 +157,7 @@ def test_ray_without_ray_installed_says_what_to_install(monkeypatch):
 @pytest.mark.parametrize("option, value, named", [("--size", "16", "--size must be at least 32 px"),
                                                   ("--pool", "-1", "--pool at least 0"),
                                                   ("--max-minutes", "0", "--max-minutes positive"),
+                                                  ("--crop", "1.5", "--crop in (0, 1]"),
                                                   ("--stack-gap", "0", "--stack-gap must be positive"),
                                                   ("--b-weight", "-1", "--b-weight must be 0 or positive")])
 def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, value, named):
