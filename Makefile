@@ -36,7 +36,7 @@ demo: venv
 	$(BIN)/python -m rlzero.demo --out outputs/demo
 
 test: venv
-	$(BIN)/python -m pytest -x --durations=10
+	$(BIN)/python -m pytest -x -n 2 --dist loadfile --durations=10
 
 clean:
 	rm -rf $(VENV) outputs
