@@ -150,43 +150,42 @@ def test_the_b_term_brings_b_of_the_predicted_states_closer_to_b_of_the_true_one
     assert aware.training["config"]["b_weight"] == 100.0
 
 
-def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
+class SpyEncoder(StateEncoder):
+    """A state encoder that records the frames the index hands it."""
+
+    def __init__(self, cfg: StateCNNConfig) -> None:
+        super().__init__(cfg)
+        self.seen: list[np.ndarray] = []
+
+    def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
+        self.seen.append(frames)
+        return super().predict(frames, batch)
+
+
+def _spied_index(rollouts, **cfg) -> tuple[StateIndex, SpyEncoder]:
     states = rollouts.states
-    cfg = StateCNNConfig("walker", 24, size=96, state_mean=states.mean(0).tolist(),
-                         state_std=(states.std(0) + 1e-6).tolist(), residual=[0.5] * 24)
-    seen = []
+    encoder = SpyEncoder(StateCNNConfig("walker", 24, state_mean=states.mean(0).tolist(),
+                                        state_std=(states.std(0) + 1e-6).tolist(), residual=[0.5] * 24, **cfg))
+    return StateIndex(GroundingSet.from_rollouts(rollouts, 4, GroundingConfig(), "tiny"), encoder), encoder
 
-    class Spy(StateEncoder):
-        def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
-            seen.append(frames.shape)
-            return super().predict(frames, batch)
 
-    index = StateIndex(GroundingSet.from_rollouts(rollouts, 4, GroundingConfig(), "tiny"), Spy(cfg))
+def test_an_encoder_of_another_input_size_is_queried_at_its_size(rollouts):
+    index, encoder = _spied_index(rollouts, size=96)
     clip = render_physics("walker", rollouts.physics[:6], 128, False)
     projection = index.project(clip, with_frames=False)
-    assert seen == [(6, 96, 96, 3)] and projection.query_frames.shape == (6, 64, 64, 3)
+    assert [f.shape for f in encoder.seen] == [(6, 96, 96, 3)] and projection.query_frames.shape == (6, 64, 64, 3)
     with pytest.raises(EncoderError, match="96x96"):
-        Spy(cfg).predict(clip[:, :64, :64])
+        encoder.predict(clip[:, :64, :64])
 
 
 def test_an_encoder_that_crops_reads_the_centre_of_queries_and_of_its_training_renders(rollouts):
     from rlzero.encoders.state_cnn_trainer import render_segments
 
-    states = rollouts.states
-    cfg = StateCNNConfig("walker", 24, crop=0.5, state_mean=states.mean(0).tolist(),
-                         state_std=(states.std(0) + 1e-6).tolist(), residual=[0.5] * 24)
-    seen = []
-
-    class Spy(StateEncoder):
-        def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
-            seen.append(frames)
-            return super().predict(frames, batch)
-
-    index = StateIndex(GroundingSet.from_rollouts(rollouts, 4, GroundingConfig(), "tiny"), Spy(cfg))
+    index, encoder = _spied_index(rollouts, crop=0.5)
     clip = render_physics("walker", rollouts.physics[:4], 128, False)
     index.project(clip, with_frames=False)
-    np.testing.assert_array_equal(seen[0], resize_frames(clip, 64, 0.5))
-    assert np.abs(seen[0].astype(int) - resize_frames(clip, 64).astype(int)).mean() > 5  # zoomed, not the whole
+    np.testing.assert_array_equal(encoder.seen[0], resize_frames(clip, 64, 0.5))
+    assert np.abs(encoder.seen[0].astype(int) - resize_frames(clip, 64).astype(int)).mean() > 5  # zoomed in
     mix = RenderMix(default_quality=1.0, sizes=(128,))  # the clip's quality and size
     frames, _ = render_segments("walker", rollouts.physics, np.array([0]), 4, mix, seed=0, crop=0.5)
     np.testing.assert_array_equal(frames[0], resize_frames(clip, 64, 0.5))  # trained on what queries become
