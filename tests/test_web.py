@@ -10,6 +10,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
+from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect, sync_playwright
@@ -47,8 +48,28 @@ def server(tmp_path_factory):
                 pytest.fail(f"rlzero serve did not start: {proc.communicate()[0]}")
             time.sleep(0.2)
     yield url, outputs
+    workers = _children(proc.pid)
     proc.terminate()
     proc.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    while _running(workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _running(workers), f"the server's worker processes {_running(workers)} outlived it"
+
+
+def _children(pid: int) -> list[int]:
+    """The processes ``pid`` started (Linux /proc), here the server's pool workers."""
+    return [int(c) for task in Path(f"/proc/{pid}/task").iterdir() for c in (task / "children").read_text().split()]
+
+
+def _running(pids: list[int]) -> list[int]:
+    """Those of ``pids`` still running (an exited orphan may stay a zombie until init reaps it)."""
+    def state(pid: int) -> str:
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            return "gone"
+    return [pid for pid in pids if state(pid) not in ("gone", "Z", "X")]
 
 
 @pytest.fixture(scope="module")

@@ -21,6 +21,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import multiprocessing
+import os
 import shutil
 import tempfile
 import time
@@ -129,7 +130,7 @@ class Workers:
     def _new_pool(self) -> ProcessPoolExecutor:
         # spawned, not forked: a fork of a process running uvicorn's loop and torch's threads can deadlock
         return ProcessPoolExecutor(self.config.workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=start, initargs=(self.worker_config,))
+                                   initializer=start, initargs=(self.worker_config, os.getpid()))
 
     def full(self) -> bool:
         return len(self.in_flight) >= self.config.workers + self.config.max_queue

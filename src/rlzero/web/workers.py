@@ -9,7 +9,9 @@ artefacts on its first request for that domain and keeps them.
 
 from __future__ import annotations
 
+import os
 import signal
+import threading
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -60,15 +62,25 @@ def load_pipeline(config: WorkerConfig, domain: str, encoder: str | None = None)
     return RLZero.load(domain, index_dataset=config.index_dataset, kind=config.index_kind, encoder=encoder)
 
 
-def start(config: WorkerConfig) -> None:
-    """The pool's initializer: one torch thread, and this process's own (lazily loaded) pipelines."""
+def start(config: WorkerConfig, server: int | None = None) -> None:
+    """The pool's initializer: one torch thread, and this process's own (lazily loaded) pipelines. With the
+    ``server``'s pid, the worker also exits once that process is gone: a pool shut down without waiting (as the
+    server does, not to hang on a long request) leaves its spawned workers running otherwise."""
     import torch
 
     global _service, _config
+    if server is not None:
+        threading.Thread(target=_exit_with, args=(server,), daemon=True).start()
     torch.set_num_threads(1)
     _config = config
     _service = Service(config.domains, config.outputs, seed=config.seed, loader=partial(load_pipeline, config),
                        keep_outputs=0)
+
+
+def _exit_with(server: int) -> None:
+    while os.getppid() == server:  # an orphan is adopted by another process
+        time.sleep(1.0)
+    os._exit(0)
 
 
 def _timeout() -> RequestTimeout:
