@@ -48,7 +48,7 @@ from rlzero.files import atomic_write_text
 from rlzero.imitate import Policy
 from rlzero.imitate.matching import STARTS, MatchingConfig
 from rlzero.pipeline import RLZero
-from rlzero.project.video import h264_round_trip, resize_frames, to_rgb_frames
+from rlzero.project.video import h264_round_trip, to_rgb_frames
 
 RESULTS = Path(__file__).parent / "results"
 TASKS = {"walker": ["stand", "walk", "run"], "cheetah": ["run", "walk"], "quadruped": ["stand", "walk"],
@@ -113,9 +113,9 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
               f"({ret.mean / reference.mean:.2f})", flush=True)
 
     if args.predicted:  # the state encoder's predictions imitated as they are, not snapped to the grounding set
-        enc = rz.projector.encoder.cfg
+        encoder = rz.projector.encoder
         imitated("state-cnn predicted states (not snapped), closed_form",
-                 rz.projector.encoder.predict(resize_frames(to_rgb_frames(frames), enc.size, enc.crop)))
+                 encoder.predict(encoder.prepare(to_rgb_frames(frames))))
     if args.oracle:  # the clip's true states imitated: what a perfect projection would give
         imitated("true states, closed_form (oracle projection)", clip.states)
     row["minutes"] = (time.perf_counter() - t0) / 60

@@ -113,14 +113,21 @@ class StateEncoder:
         """States (N, state_dim) in the scaled space the index searches."""
         return ((np.asarray(states, np.float32) - self._mean) / self._scale).astype(np.float32)
 
+    def prepare(self, rgb) -> np.ndarray:
+        """RGB frames of any size -> the frames :meth:`predict` reads: cropped to ``cfg.crop`` of the centre
+        and resized to ``cfg.size``, as the training renders were."""
+        from ..project.video import resize_frames
+
+        return resize_frames(rgb, self.cfg.size, self.cfg.crop)
+
     @torch.inference_mode()
     def predict(self, frames: np.ndarray, batch: int = 256) -> np.ndarray:
-        """Predicted states (T, state_dim) of a clip's uint8 frames as ``resize_frames(rgb, cfg.size, cfg.crop)``
-        makes them, one per frame stack."""
+        """Predicted states (T, state_dim) of a clip's uint8 frames as :meth:`prepare` makes them, one per
+        frame stack."""
         frames = check_frames(frames)
         if frames.shape[1:3] != (self.cfg.size, self.cfg.size):
             raise EncoderError(f"the state encoder reads {self.cfg.size}x{self.cfg.size} frames, got {frames.shape[1:3]}; "
-                               "resize them with rlzero.project.video.resize_frames(frames, size, crop)")
+                               "prepare them with StateEncoder.prepare")
         stacks = stack_frames(resize_batch(frames, self.cfg.size), self.cfg.k, self.cfg.gap)
         out = torch.cat([self.net(stacks[i : i + batch]) for i in range(0, len(stacks), batch)]).numpy()
         return out * np.asarray(self.cfg.state_std, np.float32) + self._mean

@@ -104,9 +104,8 @@ class StateIndex(GroundingProjector):
         ``Projection.states`` holds the predictions (or, with ``snap``, the nearest states)."""
         rgb = to_rgb_frames(frames)
         small = resize_frames(rgb)  # what the picture shows beside the 64 px renders of the retrieved states
-        size, crop = self.encoder.cfg.size, self.encoder.cfg.crop
-        same = (size, crop) == (small.shape[1], 1.0)
-        predicted = self.encoder.predict(small if same else resize_frames(rgb, size, crop))
+        same = (self.encoder.cfg.size, self.encoder.cfg.crop) == (small.shape[1], 1.0)
+        predicted = self.encoder.predict(small if same else self.encoder.prepare(rgb))
         d2, neighbours = self.search(self.encoder.encode_states(predicted), NEIGHBOURS)
         rows, d2 = neighbours[:, 0], d2[:, 0]
         sims = np.exp(-0.5 * d2 / self.encoder.cfg.state_dim).astype(np.float32)
