@@ -45,6 +45,7 @@ from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot  
 from rlzero.files import atomic_write_text  # noqa: E402
 from rlzero.imagine.inference import Imaginer, frame_strip, load_mapper  # noqa: E402
 from rlzero.imagine.model import ImagineError  # noqa: E402
+from rlzero.imagine.video_encoders import clip_encoder_from_spec  # noqa: E402
 from rlzero.imitate import DEFAULT_METHOD, METHODS, infer_z  # noqa: E402
 from rlzero.pipeline import RLZero  # noqa: E402
 
@@ -82,6 +83,7 @@ def main() -> None:
         mapper = None
     cfg = imaginer.model.cfg
     mcfg = mapper.cfg if mapper else None
+    mapper_encoder = clip_encoder_from_spec(mapper.encoder_spec) if mapper else None  # the video model's may differ
     span = max(cfg.span, mcfg.clip_frames * mcfg.subsample if mcfg else 0)
     rng = np.random.default_rng(0)
     results: dict[str, dict] = {}
@@ -110,7 +112,7 @@ def main() -> None:
                 if mapper is not None:
                     window = physics[s : s + mcfg.clip_frames * mcfg.subsample : mcfg.subsample]
                     mframes = render_physics(args.domain, window)
-                    z["mapper"] = mapper.infer(imaginer.encoder.encode_clips([mframes])[0])
+                    z["mapper"] = mapper.infer(mapper_encoder.encode_clips([mframes])[0])
                 rows.append({"expert": e, "start": int(s),
                              **{k: score(rz, v, task, args.episodes) for k, v in z.items()}})
                 print(task, json.dumps(rows[-1]))

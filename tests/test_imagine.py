@@ -21,7 +21,7 @@ from rlzero.imagine.inference import Imaginer, video_clip
 from rlzero.imagine.mapper import LatentMapper, MapperConfig, clips_of_episode, rollout_groups, train_mapper
 from rlzero.imagine.model import time_onehot
 from rlzero.imagine.trainer import CHECKPOINT_FILE, ImagineLearner, train
-from rlzero.imagine.video_encoders import InternVideo2Encoder, PooledFrameEncoder
+from rlzero.imagine.video_encoders import InternVideo2Encoder, PooledFrameEncoder, clip_encoder_from_spec
 
 torch.set_num_threads(1)  # tiny models: one thread is fastest, and the machine is shared
 
@@ -228,6 +228,51 @@ def test_pooling_is_the_mean_of_unit_frame_embeddings():
     np.testing.assert_allclose(pooled[1], expected, atol=1e-6)
     with pytest.raises(ValueError, match="do not fit"):
         PooledFrameEncoder.pool(emb, np.array([8]), 4)
+
+
+@pytest.fixture
+def state_artifacts(walker, tmp_path, monkeypatch):
+    """An untrained walker state encoder, with the dataset's statistics, as the committed one."""
+    from rlzero.artifacts import state_encoder_dir
+    from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder
+
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path / "artifacts"))
+    states = walker.read("state", 0, 3 * L)
+    torch.manual_seed(0)
+    StateEncoder(StateCNNConfig("walker", 24, channels=(8, 8), hidden=16, state_mean=states.mean(0).tolist(),
+                                state_std=(states.std(0) + 1e-6).tolist(), residual=[0.5] * 24)
+                 ).save(state_encoder_dir("walker"))
+    return state_encoder_dir("walker")
+
+
+def test_the_state_clip_encoder_reads_where_the_body_is_and_where_it_goes(walker, state_artifacts):
+    enc = make_clip_encoder("state-cnn", domain="walker")
+    assert enc.dim == 2 * 24 + 1 and enc.config["sha256"] == enc.encoder.sha256
+    frames = walker.frames(0, L)
+    emb = enc.encode_clips([frames[:8], frames[8:16], np.repeat(frames[:1], 8, axis=0)])
+    np.testing.assert_allclose(np.linalg.norm(emb, axis=1), 1.0, atol=1e-5)
+    np.testing.assert_allclose(emb[2, 24:48], 0.0, atol=1e-6)  # a still clip goes nowhere
+    assert np.abs(emb[0, 24:48]).max() > 1e-4  # a moving one does (a random-action episode)
+    # an episode read in one pass gives the clip read alone where no stack reaches back past the clip
+    np.testing.assert_allclose(enc.embed_episode(frames, np.array([0, 8]), 8)[0], emb[0], atol=1e-5)
+    assert clip_encoder_from_spec(enc.spec).config == enc.config
+
+
+def test_a_video_model_is_refused_another_state_encoder(walker, state_artifacts):
+    spec = make_clip_encoder("state-cnn", domain="walker").spec
+    with pytest.raises(EncoderError, match="retrain the video model"):
+        clip_encoder_from_spec({**spec, "config": {**spec["config"], "sha256": "0" * 64}})
+    with pytest.raises(EncoderError, match="name the domain"):
+        make_clip_encoder("state-cnn")
+
+
+def test_cli_trains_on_the_domains_state_encoder(walker, state_artifacts, tmp_path):
+    sets = [x for k, v in TINY.items() for x in ("--set", f"{k}={v}")]
+    res = CliRunner().invoke(app, ["train-imagine", "--dataset", str(walker.root), "--encoder", "state-cnn",
+                                   "--out", str(tmp_path / "run"), "--steps", "2", "--holdout", "1", "--quiet", *sets])
+    assert res.exit_code == 0, res.output
+    model = ImagineModel.load(tmp_path / "run" / "model", expected_domain="walker")
+    assert model.cfg.embed_dim == 49 and model.encoder_spec["encoder"] == "state-cnn"
 
 
 def test_encoders_fail_clearly_without_weights(tmp_path):

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..files import read_model_folder, load_model_weights, save_model_folder
+from ..files import WEIGHTS_FILE, load_model_weights, read_model_folder, save_model_folder
 from .base import EncoderError, check_frames, resize_batch
 
 FORMAT = "rlzero-state-cnn"
@@ -101,6 +101,7 @@ class StateEncoder:
         self.cfg = cfg
         self.net = (net or StateCNN(cfg)).eval()
         self.training: dict[str, Any] = {}
+        self.sha256 = ""  # of the weights it was loaded from (what a video model conditioned on it records)
         self._mean = np.asarray(cfg.state_mean, np.float32)
         self._scale = np.asarray(cfg.state_std, np.float32) * np.maximum(np.asarray(cfg.residual, np.float32),
                                                                          MIN_RESIDUAL)
@@ -153,4 +154,5 @@ class StateEncoder:
         load_model_weights(net, folder, EncoderError)
         encoder = cls(cfg, net)
         encoder.training = meta.get("training", {})
+        encoder.sha256 = meta["sha256"][WEIGHTS_FILE]
         return encoder

@@ -13,6 +13,8 @@ from ..cli_common import fail
 from ..configs import parse_overrides
 
 DEFAULT_ENCODER = "efficientnet-lite0"
+ENCODER_HELP = "clip encoder: efficientnet-lite0, siglip, internvideo2, or state-cnn (the domain's state encoder)"
+MODEL_HELP = "siglip / internvideo2 / state-cnn: local folder of the encoder's weights"
 
 
 def _overrides(items: list[str], config: type) -> dict[str, object]:
@@ -23,10 +25,11 @@ def _overrides(items: list[str], config: type) -> dict[str, object]:
         fail(str(exc))
 
 
-def _clip_encoder(name: str, model: str | None):
-    from .video_encoders import make_clip_encoder
+def _clip_encoder(name: str, model: str | None, domain: str):
+    from .video_encoders import STATE_CLIP, make_clip_encoder
 
-    return make_clip_encoder(name, **({"model": model} if model else {}))
+    extra = {"domain": domain} if name == STATE_CLIP else {}
+    return make_clip_encoder(name, **({"model": model} if model else {}), **extra)
 
 
 def _publish(run: Path, domain: str) -> Path:
@@ -42,8 +45,8 @@ def _publish(run: Path, domain: str) -> Path:
 
 def train_imagine(
     dataset: Path = typer.Option(..., help="a rendered dataset (`rlzero render`)"),
-    encoder: str = typer.Option(DEFAULT_ENCODER, help="clip encoder: efficientnet-lite0, siglip or internvideo2"),
-    model: str = typer.Option(None, help="siglip / internvideo2: local folder of the encoder's weights"),
+    encoder: str = typer.Option(DEFAULT_ENCODER, help=ENCODER_HELP),
+    model: str = typer.Option(None, help=MODEL_HELP),
     preset: str = typer.Option("cpu", help="paper or cpu"),
     out: Path = typer.Option(None, help="run folder (default runs/<domain>-imagine-<preset>); an existing one resumes"),
     steps: int = typer.Option(None, help="updates in all (default: the preset's num_steps)"),
@@ -69,7 +72,7 @@ def train_imagine(
     torch.set_num_threads(threads)
     try:
         ds = Dataset.open(dataset)
-        enc = _clip_encoder(encoder, model)
+        enc = _clip_encoder(encoder, model, ds.domain)
         cfg = make_preset(preset, enc.dim, **_overrides(overrides, ImagineConfig))
         run = out or Path("runs") / f"{ds.domain}-imagine-{preset}"
         train(cfg, ds, enc, run, holdout=holdout, episodes=episodes, seed=seed, steps=steps, max_minutes=max_minutes,
@@ -125,8 +128,8 @@ def imagine(
 
 def train_mapper(
     domain: str = typer.Option(..., help="the agent's domain"),
-    encoder: str = typer.Option(DEFAULT_ENCODER, help="clip encoder: efficientnet-lite0, siglip or internvideo2"),
-    model: str = typer.Option(None, help="siglip / internvideo2: local folder of the encoder's weights"),
+    encoder: str = typer.Option(DEFAULT_ENCODER, help=ENCODER_HELP),
+    model: str = typer.Option(None, help=MODEL_HELP),
     bfm: Path = typer.Option(None, help="FB model folder (default artifacts/<domain>/bfm)"),
     episodes: int = typer.Option(64, help="random-z rollouts"),
     episode_steps: int = typer.Option(1000, help="steps per rollout"),
@@ -154,7 +157,7 @@ def train_mapper(
     run = out or Path("runs") / f"{domain}-mapper"
     try:
         fb = FBModel.load(folder, expected_domain=domain)
-        enc = _clip_encoder(encoder, model)
+        enc = _clip_encoder(encoder, model, domain)
         cfg = MapperConfig(embed_dim=enc.dim, z_dim=fb.cfg.z_dim, episodes=episodes, episode_steps=episode_steps,
                            num_steps=steps)
         data = generate_data(fb, enc, cfg, run / "data", seed=seed, progress=not quiet)

@@ -1,7 +1,7 @@
 """Clip encoders: a short video in, one unit vector out (and, for video-language models, text too).
 
 The video model is conditioned on the embedding of a clip; at request time a prompt's text embedding
-takes its place. Three backends:
+takes its place. Four backends:
 
 * ``efficientnet-lite0`` (pooled): ImageNet features averaged over the clip's frames. Its weights ship
   in a package, so it works offline; it has no text tower, so it serves video prompts only.
@@ -9,6 +9,10 @@ takes its place. Three backends:
   light video-text option; weights from a local checkpoint folder.
 * ``internvideo2``: the paper's video-language model, loaded with ``trust_remote_code`` from a local
   copy of its Hugging Face folder and called through its ``get_vid_feat`` / ``get_txt_feat`` methods.
+* ``state-cnn``: the domain's own state encoder (:mod:`rlzero.encoders.state_cnn`) reads the clip; the
+  embedding is where the body is over the clip and where it goes, in the encoder's scaled state space.
+  It pins the pose down where ImageNet features of a 64 px body do not, and a caption, being a function
+  of the states, maps onto it (:mod:`rlzero.language.bridge`). In-domain clips only, no text tower.
 
 ``pixels`` (pooled) exists for tests: tiny and deterministic.
 """
@@ -28,7 +32,8 @@ from ..encoders import Encoder, EncoderError, l2_normalize, make_encoder
 from ..encoders.base import check_frames, resize_batch
 
 POOLED = ("efficientnet-lite0", "siglip", "pixels")
-CLIP_ENCODERS = (*POOLED, "internvideo2")
+STATE_CLIP = "state-cnn"
+CLIP_ENCODERS = (*POOLED, "internvideo2", STATE_CLIP)
 _ALIASES = {"efficientnet": "efficientnet-lite0", "effnet": "efficientnet-lite0"}
 # InternVideo2's preprocessing (its demo): ImageNet statistics at 224x224, 8 frames per clip.
 _IV2_MEAN = torch.tensor([0.485, 0.456, 0.406]).view(1, 1, 3, 1, 1)
@@ -205,6 +210,59 @@ class InternVideo2Encoder(ClipEncoder):
                                       for t in texts]))
 
 
+class StateClipEncoder(ClipEncoder):
+    """A clip as the domain's state encoder reads it: [mean scaled state, second half's mean - first half's,
+    a constant], unit-normalised. The constant keeps the distance from the data's mean, which normalising
+    the other parts alone would lose. ``sha256`` pins the encoder's weights: a video model trained on one
+    encoder's readings is refused another's."""
+
+    name = STATE_CLIP
+
+    def __init__(self, domain: str, sha256: str | None = None, model: str | None = None) -> None:
+        from ..artifacts import state_encoder_dir
+        from ..encoders.state_cnn import StateEncoder
+
+        folder = Path(model) if model else state_encoder_dir(domain)
+        self.encoder = StateEncoder.load(folder, expected_domain=domain)
+        if sha256 is not None and self.encoder.sha256 != sha256:
+            raise EncoderError(f"{folder}: state encoder {self.encoder.sha256[:12]}, but the clips were embedded "
+                               f"with {sha256[:12]}; retrain the video model on this encoder")
+        self.domain = domain
+
+    @property
+    def dim(self) -> int:
+        return 2 * self.encoder.cfg.state_dim + 1
+
+    @property
+    def config(self) -> dict[str, Any]:
+        return {"domain": self.domain, "sha256": self.encoder.sha256}
+
+    @property
+    def key(self) -> str:
+        return f"{STATE_CLIP}-{self.domain}-{self.encoder.sha256[:12]}"
+
+    def _read(self, frames: np.ndarray) -> np.ndarray:
+        return self.encoder.encode_clip(self.encoder.prepare(check_frames(frames)))
+
+    def _embed(self, scaled: np.ndarray) -> np.ndarray:
+        half = max(1, len(scaled) // 2)
+        drift = scaled[half:].mean(0) - scaled[:half].mean(0) if len(scaled) > 1 else np.zeros(scaled.shape[1])
+        return np.concatenate([scaled.mean(0), drift, [np.sqrt(scaled.shape[1])]])
+
+    def encode_clips(self, clips: Sequence[np.ndarray]) -> np.ndarray:
+        clips = [_check_clip(c, i) for i, c in enumerate(clips)]
+        if not clips:
+            raise EncoderError("no clips to encode")
+        return l2_normalize(np.stack([self._embed(self._read(c)) for c in clips])).astype(np.float32)
+
+    def embed_episode(self, frames: np.ndarray, starts: np.ndarray, length: int) -> np.ndarray:
+        """One pass of the encoder over the episode; a clip's first stacks then reach back before its start,
+        where :meth:`encode_clips` repeats its first frame (``k`` - 1 frames of ``length``)."""
+        scaled = self._read(frames)
+        return l2_normalize(np.stack([self._embed(scaled[s : s + length]) for s in np.asarray(starts)])).astype(
+            np.float32)
+
+
 def make_clip_encoder(name: str, **config: Any) -> ClipEncoder:
     """A clip encoder by name; ``config`` is what its ``spec['config']`` holds (a model path, sizes)."""
     name = _ALIASES.get(name, name.removesuffix("-pooled"))
@@ -214,6 +272,10 @@ def make_clip_encoder(name: str, **config: Any) -> ClipEncoder:
         if "model" not in config:
             raise EncoderError("--encoder internvideo2 needs the local folder of its weights (--model PATH)")
         return InternVideo2Encoder(**config)
+    if name == STATE_CLIP:
+        if "domain" not in config:
+            raise EncoderError("--encoder state-cnn reads clips with a domain's state encoder: name the domain")
+        return StateClipEncoder(**config)
     raise EncoderError(f"unknown clip encoder {name!r}; choose one of: {', '.join(CLIP_ENCODERS)}")
 
 
