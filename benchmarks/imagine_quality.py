@@ -96,7 +96,11 @@ def main() -> None:
     parser.add_argument("--model-dir", type=Path, default=None, help="default artifacts/<domain>/imagine")
     parser.add_argument("--clips", type=int, default=0, help="clips spread over the held-out episodes (0: all)")
     parser.add_argument("--mean-episodes", type=int, default=8, help="training episodes averaged for the mean frame")
+    parser.add_argument("--name", default=None, help="file stem under results/ (default imagine_quality_<domain>; "
+                        "the curve goes to imagine_training_<name's suffix>)")
     args = parser.parse_args()
+    stem = args.name or f"imagine_quality_{args.domain}"
+    tag = stem.removeprefix("imagine_quality_")
     torch.set_num_threads(1)
     folder = args.model_dir or imagine_dir(args.domain)
     model = load_model(args.domain, args.model_dir)
@@ -128,15 +132,17 @@ def main() -> None:
         "imagination_mse_by_frame": [round(float(v), 6) for v in mse(gen, real).mean(0)],
         "seconds": round(time.perf_counter() - t0, 1),
     }
-    res["training"] = plot_curve(folder, args.domain)
+    res["training"] = plot_curve(folder, tag)
     show = list(np.linspace(0, len(idx) - 1, 2).round().astype(int)) + list(moving[-2:])
     rows = [clip[j] for j in show for clip in (real, recon, gen)]
-    png = frame_strip(real[0], RESULTS / f"imagine_quality_{args.domain}.png", every=4, rows=rows)
-    atomic_write_text(RESULTS / f"imagine_quality_{args.domain}.json", json.dumps(res, indent=2))
+    png = frame_strip(real[0], RESULTS / f"{stem}.png", every=4, rows=rows)
+    atomic_write_text(RESULTS / f"{stem}.json", json.dumps(res, indent=2))
     per_t = res["imagination_mse_by_frame"]
     lines = [
         f"# Video model quality on held-out {args.domain} clips", "",
-        f"`python benchmarks/imagine_quality.py --domain {args.domain} --clips {args.clips}`: {len(idx)} clips of "
+        f"`python benchmarks/imagine_quality.py --domain {args.domain} --clips {args.clips}"
+        f"{f' --model-dir {args.model_dir}' if args.model_dir else ''}{f' --name {args.name}' if args.name else ''}`: "
+        f"{len(idx)} clips of "
         f"{cfg.clip_length} frames (every {cfg.frame_stride} steps) from held-out episodes {split['heldout']} of "
         f"{ds.root}; model trained {res['training']['updates']} updates on {len(split['train'])} episodes with "
         f"{model.encoder_spec['encoder']} clip embeddings. 'Moving' is the quarter of the clips whose real frames "
@@ -158,9 +164,9 @@ def main() -> None:
         f"{per_t[-1]:.5f}.", "",
         f"![real / reconstructed / imagined]({png.name}) rows: real, reconstructed, imagined, for two evenly "
         "spaced and the two most moving clips (every 4th frame).", "",
-        f"Training curve: [imagine_training_{args.domain}.png](imagine_training_{args.domain}.png).",
+        f"Training curve: [imagine_training_{tag}.png](imagine_training_{tag}.png).",
     ]
-    atomic_write_text(RESULTS / f"imagine_quality_{args.domain}.md", "\n".join(lines) + "\n")
+    atomic_write_text(RESULTS / f"{stem}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
