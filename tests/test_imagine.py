@@ -256,6 +256,8 @@ def test_the_state_clip_encoder_reads_where_the_body_is_and_where_it_goes(walker
     # an episode read in one pass gives the clip read alone where no stack reaches back past the clip
     np.testing.assert_allclose(enc.embed_episode(frames, np.array([0, 8]), 8)[0], emb[0], atol=1e-5)
     assert clip_encoder_from_spec(enc.spec).config == enc.config
+    moved = clip_encoder_from_spec(enc.spec, model=str(state_artifacts))  # the same weights, named by folder
+    assert moved.encoder.sha256 == enc.encoder.sha256 and moved.config["model"] == str(state_artifacts)
 
 
 def test_a_video_model_is_refused_another_state_encoder(walker, state_artifacts):

@@ -228,6 +228,7 @@ class StateClipEncoder(ClipEncoder):
             raise EncoderError(f"{folder}: state encoder {self.encoder.sha256[:12]}, but the clips were embedded "
                                f"with {sha256[:12]}; retrain the video model on this encoder")
         self.domain = domain
+        self.model = str(model) if model else None  # None: the domain's committed encoder
 
     @property
     def dim(self) -> int:
@@ -235,7 +236,7 @@ class StateClipEncoder(ClipEncoder):
 
     @property
     def config(self) -> dict[str, Any]:
-        return {"domain": self.domain, "sha256": self.encoder.sha256}
+        return {"domain": self.domain, "sha256": self.encoder.sha256, "model": self.model}
 
     @property
     def key(self) -> str:
