@@ -243,7 +243,8 @@ class StateClipEncoder(ClipEncoder):
         return f"{STATE_CLIP}-{self.domain}-{self.encoder.sha256[:12]}"
 
     def _read(self, frames: np.ndarray) -> np.ndarray:
-        return self.encoder.encode_clip(self.encoder.prepare(check_frames(frames)))
+        """Checked frames -> the clip's predicted states in the encoder's scaled space."""
+        return self.encoder.encode_clip(self.encoder.prepare(frames))
 
     def _embed(self, scaled: np.ndarray) -> np.ndarray:
         half = max(1, len(scaled) // 2)
@@ -259,7 +260,7 @@ class StateClipEncoder(ClipEncoder):
     def embed_episode(self, frames: np.ndarray, starts: np.ndarray, length: int) -> np.ndarray:
         """One pass of the encoder over the episode; a clip's first stacks then reach back before its start,
         where :meth:`encode_clips` repeats its first frame (``k`` - 1 frames of ``length``)."""
-        scaled = self._read(frames)
+        scaled = self._read(check_frames(frames))
         return l2_normalize(np.stack([self._embed(scaled[s : s + length]) for s in np.asarray(starts)])).astype(
             np.float32)
 
