@@ -86,6 +86,29 @@ def test_training_steps_lower_the_loss_on_synthetic_clips():
     assert np.mean([m["loss"] for m in losses[-5:]]) < np.mean([m["loss"] for m in losses[:5]])
 
 
+def test_balance_draws_a_rare_kind_of_clip_as_often_as_a_common_one():
+    """90 clips of one kind and 10 of another: drawn alike the rare kind is a tenth of a batch; over two
+    clusters of the embeddings, about half."""
+    rng = np.random.default_rng(0)
+    emb = np.zeros((100, 16), np.float32)
+    emb[:90, 0], emb[90:, 1] = 1.0, 1.0
+    emb[:, :2] += 0.01 * rng.standard_normal((100, 2)).astype(np.float32)
+    clips = ClipSet([0], np.zeros((1, 8, 64, 64, 3), np.uint8), np.zeros(100, int), np.zeros(100, int), emb, 8, 1)
+
+    def rare_share(balance: int) -> float:
+        learner = ImagineLearner(tiny_cfg(16, batch_size=8, balance=balance), domain="walker", encoder_spec={})
+        learner.balance_over(clips)
+        drawn = np.concatenate([learner.sample(clips)[1].numpy() for _ in range(100)])
+        return float((drawn[:, 1] > 0.5).mean())
+
+    assert 0.05 < rare_share(0) < 0.16
+    assert 0.4 < rare_share(2) < 0.6
+    with pytest.raises(ValueError, match="balance"):
+        ImagineLearner(tiny_cfg(16, balance=101), domain="walker", encoder_spec={}).balance_over(clips)
+    with pytest.raises(ValueError, match="balance"):
+        tiny_cfg(16, balance=-1)
+
+
 def test_the_posterior_carries_what_the_embedding_cannot():
     """Squares at random places under one shared embedding: only the posterior can know where they are, so
     reconstruction must beat imagination. With the pixel loss averaged instead of summed over a frame, the
@@ -180,6 +203,25 @@ def test_resume_after_an_interrupted_run_reaches_the_same_state(walker, pixels, 
     assert all(torch.equal(a[i]["exp_avg"], b[i]["exp_avg"]) for i in a)
     with pytest.raises(ValueError, match="different config"):
         train(tiny_cfg(pixels.dim, lr=1e-2), walker, pixels, tmp_path / "b", steps=5, **kw)
+
+
+def test_a_balanced_run_resumes_exactly_and_an_older_checkpoint_takes_new_fields_defaults(walker, pixels, tmp_path):
+    cfg = tiny_cfg(pixels.dim, balance=2)
+    kw = dict(holdout=1, checkpoint_every=2, log_every=1, eval_every=2, progress=False)
+    straight = train(cfg, walker, pixels, tmp_path / "a", steps=4, **kw)
+    train(cfg, walker, pixels, tmp_path / "b", steps=2, **kw)
+    resumed = train(cfg, walker, pixels, tmp_path / "b", steps=4, **kw)
+    for (k, a), b in zip(straight.state_dict().items(), resumed.state_dict().values()):
+        assert torch.equal(a, b), k
+    path = tmp_path / "b" / CHECKPOINT_FILE  # as written before ImagineConfig had ``balance``
+    state = torch.load(path, weights_only=True)
+    saved = json.loads(state["config"])
+    del saved["balance"]
+    state["config"] = json.dumps(saved)
+    torch.save(state, path)
+    with pytest.raises(ValueError, match="different config"):
+        train(cfg, walker, pixels, tmp_path / "b", steps=5, **kw)
+    train(tiny_cfg(pixels.dim), walker, pixels, tmp_path / "b", steps=5, **kw)
 
 
 def test_clips_never_cross_episodes_and_reuse_nothing_stale(walker, pixels, tmp_path):

@@ -32,6 +32,10 @@ class ImagineConfig(Config):
     of walker clips: mean pairwise cosine 0.91, their mean has norm 0.95), so unstandardised they barely
     move the condition and the model learns one generic clip; the paper's InternVideo2 space is less
     crowded, so `paper` leaves it off.
+
+    ``balance`` draws training clips uniformly over that many k-means clusters of their embeddings, then
+    uniformly within a cluster (0: every clip alike). RND data holds few clips of rare bodies (a standing
+    walker on ~3% of steps), so drawn alike the model learns them least and imagines them as a blur.
     """
 
     embed_dim: int
@@ -60,6 +64,7 @@ class ImagineConfig(Config):
     posterior_clips: int = 0
     num_steps: int = 300_000
     embed_norm: bool = False
+    balance: int = 0
 
     def __post_init__(self) -> None:
         if self.embed_dim <= 0:
@@ -76,6 +81,8 @@ class ImagineConfig(Config):
         for name in ("deter", "stoch", "hidden", "ensemble", "cond_dim", "depth", "top_mult", "aligner_hidden", "batch_size"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.balance < 0:
+            raise ValueError(f"balance must be 0 (off) or a number of clusters, got {self.balance}")
         if self.aligner_hidden < 2:
             raise ValueError("aligner_hidden must be at least 2 (the UNet halves it)")
 

@@ -32,6 +32,7 @@ import torch
 from tqdm import tqdm
 
 from ..bfm.trainer import _append_csv, truncate_csv
+from ..data.balance import cluster_balanced_weights
 from ..data.store import Dataset, DatasetError
 from ..files import atomic_path, atomic_write_text
 from .aligner import aligner_loss
@@ -62,6 +63,16 @@ class ImagineLearner:
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
         self.noise = torch.Generator().manual_seed(seed + 1)
         self.sampler = torch.Generator().manual_seed(seed + 2)
+        self.weights: torch.Tensor | None = None
+
+    def balance_over(self, clips: ClipSet) -> None:
+        """Draw ``clips`` uniformly over ``cfg.balance`` clusters of their embeddings (no-op when 0)."""
+        if not self.cfg.balance:
+            return
+        if self.cfg.balance > len(clips):
+            raise ValueError(f"balance={self.cfg.balance} clusters needs at least as many training clips, "
+                             f"got {len(clips)}")
+        self.weights = torch.from_numpy(cluster_balanced_weights(clips.embeddings, self.cfg.balance, seed=0))
 
     def losses(self, frames: torch.Tensor, e: torch.Tensor) -> dict[str, torch.Tensor]:
         cfg, m = self.cfg, self.model
@@ -93,7 +104,10 @@ class ImagineLearner:
         return {**{k: float(v.detach()) for k, v in out.items()}, "grad_norm": float(norm)}
 
     def sample(self, clips: ClipSet) -> tuple[torch.Tensor, torch.Tensor]:
-        idx = torch.randint(len(clips), (self.cfg.batch_size,), generator=self.sampler).numpy()
+        if self.weights is None:
+            idx = torch.randint(len(clips), (self.cfg.batch_size,), generator=self.sampler).numpy()
+        else:
+            idx = torch.multinomial(self.weights, self.cfg.batch_size, replacement=True, generator=self.sampler).numpy()
         return frames_to_tensor(clips.batch(idx)), torch.from_numpy(clips.embeddings[idx])
 
     def state_dict(self) -> dict:
@@ -135,8 +149,8 @@ def _save_checkpoint(path: Path, learner: ImagineLearner, step: int) -> None:
 
 def _load_checkpoint(path: Path, learner: ImagineLearner) -> int:
     state = torch.load(path, weights_only=True)
-    saved = json.loads(state["config"])
-    if saved != json.loads(_config_json(learner.cfg)):
+    saved = type(learner.cfg).from_dict(json.loads(state["config"])).to_dict()  # fields added since: defaults
+    if saved != learner.cfg.to_dict():
         diff = {k: (saved.get(k), v) for k, v in learner.cfg.to_dict().items() if saved.get(k) != v}
         raise ValueError(f"{path}: checkpoint was trained with a different config (saved, now): {diff}")
     if state["domain"] != learner.model.domain:
@@ -198,6 +212,7 @@ def train(
     held_idx = np.linspace(0, len(held) - 1, min(eval_clips, len(held))).round().astype(int) if held else None
 
     learner = ImagineLearner(cfg, domain=ds.domain, encoder_spec=encoder.spec, seed=seed)
+    learner.balance_over(train_clips)
     ckpt = out / CHECKPOINT_FILE
     start = _load_checkpoint(ckpt, learner) if ckpt.exists() else 0
     if not start and cfg.embed_norm:
