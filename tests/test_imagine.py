@@ -222,6 +222,9 @@ def test_a_balanced_run_resumes_exactly_and_an_older_checkpoint_takes_new_fields
     with pytest.raises(ValueError, match="different config"):
         train(cfg, walker, pixels, tmp_path / "b", steps=5, **kw)
     train(tiny_cfg(pixels.dim), walker, pixels, tmp_path / "b", steps=5, **kw)
+    with pytest.raises(ValueError, match="balance=1000 clusters"):  # refused before any clip is embedded
+        train(tiny_cfg(pixels.dim, balance=1000), walker, pixels, tmp_path / "c", steps=1, **kw)
+    assert not (tmp_path / "c" / "clip-embeddings").exists()
 
 
 def test_clips_never_cross_episodes_and_reuse_nothing_stale(walker, pixels, tmp_path):

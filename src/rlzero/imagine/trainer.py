@@ -36,7 +36,7 @@ from ..data.balance import cluster_balanced_weights
 from ..data.store import Dataset, DatasetError
 from ..files import atomic_path, atomic_write_text
 from .aligner import aligner_loss
-from .clips import ClipSet, build_clip_set, split_episodes
+from .clips import ClipSet, build_clip_set, clip_starts, split_episodes
 from .config import ImagineConfig
 from .model import ImagineModel, frames_to_tensor
 from .video_encoders import ClipEncoder
@@ -51,6 +51,11 @@ MODEL_DIR = "model"
 def gaussian_kl(m1: torch.Tensor, s1: torch.Tensor, m2: torch.Tensor, s2: torch.Tensor) -> torch.Tensor:
     """KL(N(m1, s1) || N(m2, s2)) summed over the last dimension."""
     return (torch.log(s2 / s1) + (s1**2 + (m1 - m2) ** 2) / (2 * s2**2) - 0.5).sum(-1)
+
+
+def check_balance(balance: int, clips: int) -> None:
+    if balance > clips:
+        raise ValueError(f"balance={balance} clusters needs at least as many training clips, got {clips}")
 
 
 class ImagineLearner:
@@ -69,9 +74,7 @@ class ImagineLearner:
         """Draw ``clips`` uniformly over ``cfg.balance`` clusters of their embeddings (no-op when 0)."""
         if not self.cfg.balance:
             return
-        if self.cfg.balance > len(clips):
-            raise ValueError(f"balance={self.cfg.balance} clusters needs at least as many training clips, "
-                             f"got {len(clips)}")
+        check_balance(self.cfg.balance, len(clips))
         self.weights = torch.from_numpy(cluster_balanced_weights(clips.embeddings, self.cfg.balance, seed=0))
 
     def losses(self, frames: torch.Tensor, e: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -206,6 +209,8 @@ def train(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     split = episode_split(ds, out, holdout, episodes)
+    train_clip_count = len(split["train"]) * len(clip_starts(ds.manifest.episode_length, cfg))
+    check_balance(cfg.balance, train_clip_count)  # before the clips are embedded (minutes on a real dataset)
     cache = out / "clip-embeddings" / f"{encoder.key}-T{cfg.clip_length}-s{cfg.frame_stride}-e{cfg.start_every}"
     train_clips = build_clip_set(ds, encoder, split["train"], cfg, cache=cache, progress=progress)
     held = build_clip_set(ds, encoder, split["heldout"], cfg, cache=cache, progress=progress) if split["heldout"] else None
