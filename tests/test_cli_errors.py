@@ -163,3 +163,19 @@ def test_ray_without_ray_installed_says_what_to_install(monkeypatch):
 def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, value, named):
     err = _run("ground", "--domain", "walker", "--run", str(tmp_path / "run"), option, value)
     assert named in err and not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["imitate", REFERENCE, "--domain", "humanoidx"],
+                                  ["prompt", "stand up", "--domain", "walker", "--method", "nope"],
+                                  ["prompt", "stand up", "--domain", "walker", "--route", "nope"],
+                                  ["serve", "--domain", "humanoidx"], ["train", "--domain", "humanoidx",
+                                                                        "--dataset", "data/none"]])
+def test_help_and_bad_arguments_import_no_torch(argv):
+    """`rlzero --help` and a mistyped option answer in about a second: torch, zarr, FAISS and FastAPI
+    are imported only by the commands that run."""
+    probe = ("import sys; from rlzero.cli import app\n"
+             "try:\n    app(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+             "heavy = [m for m in ('torch', 'zarr', 'faiss', 'fastapi', 'dm_control') if m in sys.modules]\n"
+             "sys.stdout.write('\\nheavy=' + ','.join(heavy))")
+    out = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True, check=True).stdout
+    assert out.rsplit("\n", 1)[-1] == "heavy=", out[-300:]

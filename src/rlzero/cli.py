@@ -13,7 +13,8 @@ import typer  # noqa: E402
 
 from .cli_common import fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
-from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, MEASURED_METHODS  # noqa: E402
+from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, MEASURED_METHODS, METHODS  # noqa: E402
+from .language import DEFAULT_ROUTE, ROUTES  # noqa: E402
 
 app = typer.Typer(
     help="Zero-shot policies from language or video: imagine -> project -> imitate on a Forward-Backward model.",
@@ -49,13 +50,13 @@ def collect(
 ) -> None:
     """Collect transitions with an explorer (reward-free, or a task agent's replay); resumes after an
     interruption."""
+    _check_domain(domain)
     import torch
 
     from .data.collect import collect as run
     from .data.explorers import config_class, explorer_task
     from .data.store import DatasetError
 
-    _check_domain(domain)
     if steps <= 0:
         fail(f"--steps must be positive, got {steps}")
     try:
@@ -198,6 +199,7 @@ def train(
     quiet: bool = typer.Option(False),
 ) -> None:
     """Train a Forward-Backward model on one or more datasets (checkpoints, resumes after a kill)."""
+    _check_domain(domain)
     import shutil
 
     import numpy as np
@@ -210,7 +212,6 @@ def train(
     from .data.store import Dataset, DatasetError
     from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, checksum_path, zero_shot
 
-    _check_domain(domain)
     torch.set_num_threads(threads)
     if len({d.resolve() for d in dataset}) < len(dataset):
         fail("a --dataset is given twice; each dataset's transitions would count double")
@@ -397,7 +398,7 @@ def prompt(
                                 "encoder of the frame index: pixels, efficientnet-lite0, siglip"),
     mirror: bool = typer.Option(None, "--mirror/--no-mirror", help="pose: the person faces the image's left "
                                 "(mirror) or right; by default both are tried and the better match kept"),
-    route: str = typer.Option("behaviours", help="behaviours (default: the z whose own rollout is captioned "
+    route: str = typer.Option(DEFAULT_ROUTE, help="behaviours (default: the z whose own rollout is captioned "
                               "nearest the prompt), captions (the nearest captioned grounding clips, imitated), "
                               "mapper (prompt embedding -> z) or imagine (the paper's video model; needs a "
                               "video-language encoder's weights)"),
@@ -417,8 +418,7 @@ def prompt(
         fail("--mirror applies to a video (--encoder pose), not to a text prompt")
     if not text or not text.strip():
         fail("the prompt is empty; say what the agent should do, e.g. \"do lunges\"")
-    from .pipeline import ROUTES
-
+    _check_method(method)
     if route not in ROUTES:
         fail(f"unknown --route {route!r}; choose one of: {', '.join(ROUTES)}")
     if route in ("behaviours", "mapper") and method != IMAGINED_METHOD:
@@ -428,6 +428,11 @@ def prompt(
     _request(lambda rz: rz.from_prompt(text, method=method, route=route), stage, domain=domain,
              out=out, task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, seed=seed,
              as_json=as_json)
+
+
+def _check_method(method: str | None) -> None:
+    if method is not None and method not in METHODS:
+        fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
 
 
 def _check_output_folder(out: Path) -> None:
@@ -443,25 +448,25 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
              index_dataset: Path | None, encoder: str | None, seed: int, as_json: bool,
              mirror: bool | None = None) -> None:
     """What `imitate` and `prompt` share: checks, loading, ``make(rz) -> Result``, rollout and outputs,
-    with a spinner on stderr (shown on a terminal only) through the long stages."""
+    with a spinner on stderr (shown on a terminal only) through the long stages. Arguments are checked before
+    torch and the simulator are imported, so a typo costs a second, not ten."""
+    from .envs import get_domain
+
+    _check_domain(domain)
+    _check_method(method)
+    _check_output_folder(out)
+    if mirror is not None and encoder != "pose":
+        fail("--mirror applies to --encoder pose only (a person's video)")
+    if task is not None and task not in get_domain(domain).spec.tasks:
+        fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     from rich.console import Console
 
     from .bfm import CheckpointError
     from .encoders import EncoderError
-    from .envs import get_domain
     from .imagine import ImagineError
-    from .imitate import METHODS
     from .pipeline import ArtefactError, RLZero, write_outputs
     from .project import EmbeddingError, VideoError
 
-    _check_domain(domain)
-    if task is not None and task not in get_domain(domain).spec.tasks:
-        fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
-    if method is not None and method not in METHODS:
-        fail(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
-    _check_output_folder(out)
-    if mirror is not None and encoder != "pose":
-        fail("--mirror applies to --encoder pose only (a person's video)")
     console = Console(stderr=True)
     try:
         with console.status(f"loading the {domain} model and projection index"):

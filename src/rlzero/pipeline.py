@@ -45,6 +45,7 @@ from .imitate.kernel import KernelSample
 from .imitate.matching import MatchingConfig, MatchingSample
 from .imitate.search import search_z
 from .language.bridge import load_bridge
+from .language import DEFAULT_ROUTE, ROUTES
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
 from .project import Projection, ProjectionIndex, load_video, side_by_side
@@ -61,16 +62,6 @@ from .project.state_index import ENCODER_NAME, StateIndex
 DEFAULT_ENCODER = ENCODER_NAME
 Projector = StateIndex | PoseIndex | FrameIndexProjector
 GOAL_CANDIDATES = 2  # goal z's of the most often projected states, among the search's candidates
-#: How a text prompt becomes a z. ``behaviours``: the z whose own rollout from a fresh reset is captioned
-#: nearest the prompt (of rollouts captioned about as near, the most typical), replayed; ``captions``: the
-#: grounding clips whose captions are nearest, imitated; ``mapper``: the prompt's embedding straight to z by
-#: an MLP trained on the behaviours' (caption, closed-form z) pairs, imagination-free; ``imagine``: the
-#: paper's chain, a video model conditioned on a video-language encoder's text embedding (needs that
-#: encoder's weights).
-ROUTES = ("behaviours", "captions", "mapper", "imagine")
-#: The default by a rule fixed before the numbers: the most successes on the dev prompts among the routes
-#: that answer within a second (behaviours 12 of 29, captions 9, mapper 9; docs/results.md)
-DEFAULT_ROUTE = "behaviours"
 SHOWN_FRAMES = 64  # frames of the retrieved clips rendered for the outputs
 
 

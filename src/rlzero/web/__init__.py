@@ -5,6 +5,8 @@ A thin shell over :mod:`rlzero.pipeline` (FastAPI + a small static page): everyt
 can do with ``RLZero.load(...).from_video(...)``.
 """
 
-from .app import WebConfig, create_app
+from ..lazy import lazy_attributes
 
 __all__ = ["WebConfig", "create_app"]
+# FastAPI and the pipeline load when the app is asked for, not when ``rlzero`` builds its command list.
+__getattr__ = lazy_attributes(__name__, dict.fromkeys(__all__, "app"))

@@ -30,16 +30,18 @@ def serve(
 ) -> None:
     """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
     behaviour videos side by side with the stage timings."""
+    from ..envs import DOMAINS
+
+    for d in domains:
+        if d not in DOMAINS:
+            fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
     import uvicorn
 
-    from ..envs import DOMAINS
     from ..project import INDEX_KINDS
     from .app import WebConfig, create_app
     from .service import missing_artefacts
 
     for d in domains:
-        if d not in DOMAINS:
-            fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
         if (why := missing_artefacts(d)) is not None:
             fail(why)
     served = tuple(dict.fromkeys(domains)) or tuple(d for d in DOMAINS if missing_artefacts(d) is None)
