@@ -146,6 +146,7 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rlzero.cli", "prompt", "stand up", "--domain", "walker",
                         "--task", "stand", "--out", str(tmp_path / "o"), "--json"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+    assert r.stderr == "", r.stderr  # no library's progress bars or warnings in the user's terminal
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
     assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]

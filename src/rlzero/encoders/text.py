@@ -47,7 +47,9 @@ class TextEncoder:
     @cached_property
     def _model(self):
         from transformers import AutoModel, AutoTokenizer
+        from transformers.utils import logging
 
+        logging.disable_progress_bar()  # its "Loading weights" bar would land in every prompt's terminal output
         folder = model_folder()
         return (AutoTokenizer.from_pretrained(folder, local_files_only=True),
                 AutoModel.from_pretrained(folder, local_files_only=True).eval())
