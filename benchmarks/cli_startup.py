@@ -14,7 +14,6 @@ Writes benchmarks/results/<--name>.{json,md} (cli_startup by default).
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import os
 import statistics
 import subprocess
@@ -23,8 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _results import write_results  # noqa: E402
+from _load import busy_cores
+from _results import write_results
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).parent / "results"
@@ -33,12 +32,6 @@ INVOCATIONS = {
     "rlzero prompt --help": (["prompt", "--help"], 0),
     "rlzero imitate clip.mp4 --domain nowhere (an error)": (["imitate", "clip.mp4", "--domain", "nowhere"], 2),
 }
-
-
-def _spin(stop) -> None:
-    x = 0
-    while not stop.is_set():
-        x = (x * 1103515245 + 12345) % 2**31
 
 
 def time_once(src: Path, argv: list[str], expected_rc: int) -> float:
@@ -82,16 +75,8 @@ def main() -> None:
         try:
             results = {}
             for condition in ("idle", "busy"):
-                stop = mp.Event()
-                hogs = [mp.Process(target=_spin, args=(stop,)) for _ in range(args.hogs if condition == "busy" else 0)]
-                for h in hogs:
-                    h.start()
-                try:
+                with busy_cores(args.hogs if condition == "busy" else 0):
                     results[condition] = {"load_average_1min": os.getloadavg()[0], **time_all(trees, args.repeats)}
-                finally:
-                    stop.set()
-                    for h in hogs:
-                        h.join()
         finally:
             if args.baseline:
                 subprocess.run(["git", "worktree", "remove", "--force", str(worktree)], cwd=REPO, check=True)

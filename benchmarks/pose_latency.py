@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
-from request_latency import _spin
+from _load import busy_cores
 from rlzero.data.render import render_physics
 from rlzero.encoders.pose import usable_cores
 from rlzero.files import atomic_write_text
@@ -77,16 +76,8 @@ def main() -> None:
         encoder.workers = None
 
     time_readings("idle")
-    stop = mp.Event()
-    hogs = [mp.Process(target=_spin, args=(stop,)) for _ in range(args.hogs)]
-    for h in hogs:
-        h.start()
-    try:
+    with busy_cores(args.hogs):
         time_readings("busy")
-    finally:
-        stop.set()
-        for h in hogs:
-            h.join()
     result["command"] = (f"python benchmarks/pose_latency.py --repeats {args.repeats} --hogs {args.hogs}"
                          + (f" --video {args.video}" if args.video else "")
                          + (f" --detect-every {args.detect_every}" if args.detect_every else ""))

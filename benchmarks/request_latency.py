@@ -15,15 +15,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import os
 import statistics
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 
+from _load import busy_cores
 from rlzero.artifacts import REPO_ARTIFACTS
 from rlzero.data.render import render_physics
 from rlzero.envs import DOMAINS
@@ -36,12 +35,6 @@ from rlzero.project.state_index import ENCODER_NAME as STATE_CNN
 
 RESULTS = Path(__file__).parent / "results"
 TARGETS = {"idle": 1.0, "busy": 2.0}
-
-
-def _spin(stop) -> None:
-    x = 0
-    while not stop.is_set():
-        x = (x * 1103515245 + 12345) % 2**31
 
 
 def clip(domain: str, rz: RLZero):
@@ -75,17 +68,9 @@ def evaluate(domain: str, args: argparse.Namespace) -> dict:
     frames = clip(domain, rz)
     row = {"load_cold_s": cold, "load_warm_s": warm, "frames": len(frames), "conditions": {}}
     for condition in ("idle", "busy"):
-        stop = mp.Event()
-        hogs = [mp.Process(target=_spin, args=(stop,)) for _ in range(args.hogs if condition == "busy" else 0)]
-        for h in hogs:
-            h.start()
-        try:
+        with busy_cores(args.hogs if condition == "busy" else 0):
             row["conditions"][condition] = {"load_average_1min": os.getloadavg()[0],
                                             **time_requests(rz, frames, args.methods, args.repeats)}
-        finally:
-            stop.set()
-            for h in hogs:
-                h.join()
         print(domain, condition, {m: round(v["total"], 3) for m, v in row["conditions"][condition].items()
                                   if isinstance(v, dict)}, flush=True)
     return row

@@ -516,7 +516,7 @@ def test_mapper_data_come_from_random_z_rollouts_and_the_cli_publishes(tmp_path,
 
 def test_the_pipeline_imagines_from_a_video_prompt_with_the_committed_walker_models():
     from rlzero.artifacts import artifacts_root
-    from rlzero.pipeline import ArtefactError, RLZero
+    from rlzero.pipeline import RLZero
 
     rz = RLZero.load("walker")
     result = rz.from_video_prompt(artifacts_root() / "walker" / "demo" / "reference.mp4")

@@ -155,7 +155,8 @@ def test_clear_errors(artefacts, tmp_path):
     assert r.returncode == 2 and "unknown domain" in r.stderr
     with pytest.raises(ArtefactError, match="rlzero publish-index"):
         RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=tmp_path / "none")
-    rz = RLZero.load("walker", model_dir=artefacts / "walker" / "bfm", index_dataset=artefacts / "walker" / "index")
+    assert RLZero.load("walker", model_dir=artefacts / "walker" / "bfm",
+                       index_dataset=artefacts / "walker" / "index").model.domain == "walker"
     with pytest.raises(ArtefactError, match="no video model for quadruped.*rlzero train-imagine"):
         RLZero.load("quadruped").from_prompt("do lunges", route="imagine")
 
