@@ -51,14 +51,14 @@ def collect(
     """Collect transitions with an explorer (reward-free, or a task agent's replay); resumes after an
     interruption."""
     _check_domain(domain)
+    if steps <= 0:
+        fail(f"--steps must be positive, got {steps}")
     import torch
 
     from .data.collect import collect as run
     from .data.explorers import config_class, explorer_task
     from .data.store import DatasetError
 
-    if steps <= 0:
-        fail(f"--steps must be positive, got {steps}")
     try:
         explorer_task(explorer, domain)
     except ValueError as exc:
