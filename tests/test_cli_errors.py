@@ -179,3 +179,13 @@ def test_help_and_bad_arguments_import_no_torch(argv):
              "sys.stdout.write('\\nheavy=' + ','.join(heavy))")
     out = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True, check=True).stdout
     assert out.rsplit("\n", 1)[-1] == "heavy=", out[-300:]
+
+
+def test_lazy_packages_give_every_name_they_list_and_no_other():
+    import importlib
+
+    for name in ("rlzero.imitate", "rlzero.project", "rlzero.imagine", "rlzero.web"):
+        package = importlib.import_module(name)
+        for attribute in package.__all__:
+            assert getattr(package, attribute) is not None, (name, attribute)
+        assert not hasattr(package, "no_such_name")
