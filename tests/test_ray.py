@@ -87,7 +87,7 @@ def test_embeddings_on_ray_equal_one_process(tmp_path):
     from rlzero.encoders.pixels import PixelEncoder
     from rlzero.project.embeddings import build_embeddings
 
-    ds = collect("walker", "random", 3000, tmp_path / "d", seed=0, progress=False)
+    ds = collect("walker", "random", 2000, tmp_path / "d", seed=0, progress=False)  # an episode per worker
     render_dataset(ds.root, workers=1, progress=False)
     ds = Dataset.open(ds.root)
     encoder = PixelEncoder()
