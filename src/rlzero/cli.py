@@ -11,7 +11,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import typer  # noqa: E402
 
-from .cli_common import fail  # noqa: E402
+from .cli_common import check_domain, fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, MEASURED_METHODS, METHODS  # noqa: E402
 from .language import DEFAULT_ROUTE, ROUTES  # noqa: E402
@@ -21,12 +21,6 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
-
-
-def _check_domain(domain: str) -> str:
-    if domain not in DOMAINS:
-        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
-    return domain
 
 
 @app.command()
@@ -50,7 +44,7 @@ def collect(
 ) -> None:
     """Collect transitions with an explorer (reward-free, or a task agent's replay); resumes after an
     interruption."""
-    _check_domain(domain)
+    check_domain(domain)
     if steps <= 0:
         fail(f"--steps must be positive, got {steps}")
     import torch
@@ -169,7 +163,7 @@ def import_exorl(
     from .data.exorl import import_exorl as run
     from .data.store import DatasetError
 
-    _check_domain(domain)
+    check_domain(domain)
     try:
         ds = run(folder, out, domain=domain)
     except DatasetError as exc:
@@ -199,7 +193,7 @@ def train(
     quiet: bool = typer.Option(False),
 ) -> None:
     """Train a Forward-Backward model on one or more datasets (checkpoints, resumes after a kill)."""
-    _check_domain(domain)
+    check_domain(domain)
     import shutil
 
     import numpy as np
@@ -302,7 +296,7 @@ def publish_model(
     domain: str = typer.Option(...),
 ) -> None:
     """Publish a run's latest checkpoint as the committed FB model of its domain."""
-    _check_domain(domain)
+    check_domain(domain)
     try:
         _publish_run(run, domain)
     except FileNotFoundError as exc:
@@ -328,7 +322,7 @@ def evaluate(
     from .envs import get_domain
     from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
 
-    _check_domain(domain)
+    check_domain(domain)
     if task not in get_domain(domain).spec.tasks:
         fail(f"unknown task {task!r} for {domain}; known: {', '.join(get_domain(domain).spec.tasks)}")
     if episodes <= 0:
@@ -452,7 +446,7 @@ def _request(make, stage: str, *, domain: str, out: Path, task: str | None, meth
     torch and the simulator are imported, so a typo costs a second, not ten."""
     from .envs import get_domain
 
-    _check_domain(domain)
+    check_domain(domain)
     _check_method(method)
     _check_output_folder(out)
     if mirror is not None and encoder != "pose":

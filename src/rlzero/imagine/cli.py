@@ -9,7 +9,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import fail
+from ..cli_common import check_domain, fail
 from ..configs import parse_overrides
 
 DEFAULT_ENCODER = "efficientnet-lite0"
@@ -99,15 +99,13 @@ def imagine(
 ) -> None:
     """Imagine a 64x64 clip of the domain from a prompt or a reference video; writes an mp4 and a strip."""
     from ..encoders import EncoderError
-    from ..envs import DOMAINS
     from ..evaluate.video import write_video
     from ..files import atomic_write_text
     from ..project.video import VideoError
     from .inference import Imaginer, frame_strip
     from .model import ImagineError
 
-    if domain not in DOMAINS:
-        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+    check_domain(domain)
     if (prompt is None) == (video is None):
         fail("give either a text PROMPT or --video REF.mp4")
     try:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import fail
+from ..cli_common import check_domain, fail
 
 
 def caption(
@@ -22,10 +22,8 @@ def caption(
     import torch
 
     from ..artifacts import artifacts_root, bfm_dir, grounding_dir
-    from ..envs import DOMAINS
 
-    if domain not in DOMAINS:
-        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+    check_domain(domain)
     if out is not None and publish:
         fail("give --out or --publish, not both")
     if mapper_steps < 0:

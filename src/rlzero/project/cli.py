@@ -8,7 +8,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import fail
+from ..cli_common import check_domain, fail
 
 DEFAULT_ENCODER = "pixels"
 DEFAULT_KIND = "ivf"
@@ -168,11 +168,9 @@ def ground(
     from ..artifacts import artifacts_root
     from ..encoders import EncoderError
     from ..encoders.state_cnn_trainer import TrainConfig
-    from ..envs import DOMAINS
     from .grounding import GroundingConfig, GroundingError, build
 
-    if domain not in DOMAINS:
-        fail(f"unknown domain {domain!r}; choose one of: {', '.join(DOMAINS)}")
+    check_domain(domain)
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
     if min(goal_balance, balance) < 0:

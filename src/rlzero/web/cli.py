@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import fail
+from ..cli_common import check_domain, fail
 
 
 def serve(
@@ -30,13 +30,11 @@ def serve(
 ) -> None:
     """Serve the web page: pick a domain, type a prompt or upload a video, see imagined / projected /
     behaviour videos side by side with the stage timings."""
-    from ..envs import DOMAINS
-
     for d in domains:
-        if d not in DOMAINS:
-            fail(f"unknown domain {d!r}; choose one of: {', '.join(DOMAINS)}")
+        check_domain(d)
     import uvicorn
 
+    from ..envs import DOMAINS
     from ..project import INDEX_KINDS
     from .app import WebConfig, create_app
     from .service import missing_artefacts
