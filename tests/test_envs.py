@@ -21,6 +21,21 @@ def test_dimensions_and_frame(domain):
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
+def test_frames_from_the_kept_cameras_equal_dm_controls_own_render(domain):
+    env = make(domain, seed=0)
+    env.reset()
+    frames = {64: [], 96: []}
+    for _ in range(3):  # consecutive frames: a returned frame must not change when the next is rendered
+        env.step(np.full(env.spec.action_dim, 0.8))
+        for size in frames:
+            frames[size].append(env.render(size))
+            own = env.physics.render(size, size, camera_id=env.spec.camera_id)
+            np.testing.assert_array_equal(frames[size][-1], own)
+    for size, kept in frames.items():
+        assert kept[-1].shape == (size, size, 3) and not np.array_equal(kept[0], kept[-1])
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
 def test_seeded_determinism(domain):
     actions = np.random.default_rng(1).uniform(-1, 1, (50, DIMS[domain][1]))
     runs = []

@@ -73,6 +73,7 @@ class Env:
         self._env = environment
         self._reward_tasks = dict(reward_tasks)
         self._steps = 0
+        self._cameras: dict[int, object] = {}
         if fast_rendering:
             configure_fast_rendering(self.physics)
 
@@ -109,7 +110,15 @@ class Env:
         return flatten_observation(self._env.task.get_observation(self.physics))
 
     def render(self, size: int = FRAME_SIZE) -> np.ndarray:
-        return self.physics.render(size, size, camera_id=self.spec.camera_id)
+        """A (size, size, 3) frame from the domain's camera. One camera per size is kept, because
+        ``physics.render`` allocates a new MuJoCo scene at every call; kept cameras render fast 64 px frames
+        1.3-1.8x as fast, bit for bit the same (``benchmarks/results/render_speed.md``)."""
+        camera = self._cameras.get(size)
+        if camera is None:
+            from dm_control.mujoco import Camera
+
+            camera = self._cameras[size] = Camera(self.physics, size, size, self.spec.camera_id)
+        return camera.render().copy()  # the camera returns a view of its own buffer, overwritten by the next frame
 
     def physics_state(self) -> np.ndarray:
         return np.asarray(self.physics.get_state(), dtype=np.float64).copy()
