@@ -165,6 +165,17 @@ def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, v
     assert named in err and not (tmp_path / "run").exists()
 
 
+def _heavy_imports(argv: list[str]) -> tuple[str, str]:
+    """What ``rlzero <argv>`` printed, and which of the heavy libraries it imported."""
+    probe = ("import sys; from rlzero.cli import app\n"
+             "try:\n    app(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+             "heavy = [m for m in ('torch', 'zarr', 'faiss', 'fastapi', 'dm_control') if m in sys.modules]\n"
+             "sys.stdout.write('\\nheavy=' + ','.join(heavy))")
+    out = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True, check=True).stdout
+    printed, heavy = out.rsplit("\n", 1)
+    return printed, heavy.removeprefix("heavy=")
+
+
 @pytest.mark.parametrize("argv", [["--help"], ["imitate", REFERENCE, "--domain", "humanoidx"],
                                   ["prompt", "stand up", "--domain", "walker", "--method", "nope"],
                                   ["prompt", "stand up", "--domain", "walker", "--route", "nope"],
@@ -173,12 +184,16 @@ def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, v
 def test_help_and_bad_arguments_import_no_torch(argv):
     """`rlzero --help` and a mistyped option answer in about a second: torch, zarr, FAISS and FastAPI
     are imported only by the commands that run."""
-    probe = ("import sys; from rlzero.cli import app\n"
-             "try:\n    app(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
-             "heavy = [m for m in ('torch', 'zarr', 'faiss', 'fastapi', 'dm_control') if m in sys.modules]\n"
-             "sys.stdout.write('\\nheavy=' + ','.join(heavy))")
-    out = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True, check=True).stdout
-    assert out.rsplit("\n", 1)[-1] == "heavy=", out[-300:]
+    printed, heavy = _heavy_imports(argv)
+    assert heavy == "", printed[-300:]
+
+
+def test_info_reads_a_dataset_without_torch(tmp_path):
+    from rlzero.data.collect import collect
+
+    collect("walker", "random", 1000, tmp_path / "d", progress=False)
+    printed, heavy = _heavy_imports(["info", str(tmp_path / "d")])
+    assert heavy == "zarr" and '"steps": 1000' in printed, (heavy, printed[-300:])
 
 
 def test_lazy_packages_give_every_name_they_list_and_no_other():

@@ -14,13 +14,13 @@ import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
-import torch
-from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
-from torch import nn
+
+if TYPE_CHECKING:  # torch is imported where tensors are read or written: datasets and manifests need none of it
+    import torch
+    from torch import nn
 
 CONFIG_FILE = "config.json"
 WEIGHTS_FILE = "model.safetensors"
@@ -62,6 +62,9 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 
 def save_tensors(path: str | os.PathLike, tensors: dict[str, torch.Tensor | np.ndarray]) -> None:
     """A safetensors file of torch tensors or numpy arrays, written atomically."""
+    import torch
+    from safetensors.torch import save_file
+
     with atomic_path(path) as tmp:
         save_file({k: torch.as_tensor(v).detach().contiguous() for k, v in tensors.items()}, str(tmp))
 
@@ -138,6 +141,9 @@ def read_model_folder(
 
 def load_model_weights(module: nn.Module, folder: str | os.PathLike, error: type[Exception]) -> None:
     """Load ``model.safetensors`` into ``module``; a truncated file or one of other shapes raises ``error``."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
     weights_path = Path(folder) / WEIGHTS_FILE
     try:
         tensors = load_file(str(weights_path))
