@@ -14,7 +14,7 @@ from rlzero.data import collect as collect_module
 from rlzero.data.collect import EXPLORER_CHECKPOINT, collect, next_physics
 from rlzero.data.exorl import export_exorl, import_exorl
 from rlzero.data.explorers import RNDConfig, TaskConfig, TaskExplorer, make_explorer
-from rlzero.data.render import render_dataset
+from rlzero.data.render import render_dataset, render_physics, renderer
 from rlzero.data.store import Dataset, DatasetError
 from rlzero.envs import make
 
@@ -130,6 +130,26 @@ def test_truncated_and_corrupted_files_are_named(tmp_path, walker_ds):
 def test_existing_output_of_another_domain_is_refused(walker_ds):
     with pytest.raises(DatasetError, match="already holds a walker dataset"):
         collect("cheetah", "random", 1000, walker_ds, progress=False)
+
+
+def test_stored_states_render_on_one_kept_environment_per_thread_and_quality():
+    import threading
+
+    kept = renderer("walker")
+    assert renderer("walker") is kept and renderer("walker", fast_rendering=False) is not kept
+    elsewhere = []
+    thread = threading.Thread(target=lambda: elsewhere.append(renderer("walker")))
+    thread.start()
+    thread.join()
+    assert elsewhere[0] is not kept  # threads never share one simulator's state
+    live = make("walker", seed=3)
+    live.reset()
+    physics, frames = [], []
+    for _ in range(4):
+        live.step(np.full(6, 0.5))
+        physics.append(live.physics_state())
+        frames.append(live.render())
+    np.testing.assert_array_equal(render_physics("walker", np.array(physics)), np.array(frames))
 
 
 def test_render_is_parallel_resumable_and_matches_live_frames(tmp_path, walker_ds):

@@ -77,6 +77,25 @@ def test_text_encoder_is_offline_and_unit_norm(text):
     assert e[0] @ text.encode(["standing upright"])[0] > e[0] @ e[1]
 
 
+def test_text_encoder_gives_transformers_bert_vectors(text):
+    """The hand-written MiniLM forward against transformers' BertModel on the same checkpoint: padding in a
+    batch of unequal lengths, an empty text and one past the 128-token limit included."""
+    import torch
+    from transformers import AutoModel, AutoTokenizer
+
+    from rlzero.encoders.text import model_folder
+
+    texts = ["stand up", "lie on your back with your legs in the air, not moving", "", "run " * 200]
+    tokenizer = AutoTokenizer.from_pretrained(model_folder(), local_files_only=True)
+    bert = AutoModel.from_pretrained(model_folder(), local_files_only=True).eval()
+    tokens = tokenizer(texts, padding=True, truncation=True, max_length=128, return_tensors="pt")
+    with torch.no_grad():
+        hidden = bert(**tokens).last_hidden_state
+    mask = tokens["attention_mask"].unsqueeze(-1).float()
+    expected = torch.nn.functional.normalize((hidden * mask).sum(1) / mask.sum(1), dim=-1).numpy()
+    np.testing.assert_allclose(text.encode(texts), expected, atol=1e-5)
+
+
 def _library(text: TextEncoder) -> tuple[CaptionLibrary, FBModel, np.ndarray]:
     """A behaviours library of three rollouts (standing, on its back, standing) on a tiny FB model."""
     model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),

@@ -10,6 +10,7 @@ committed.
 from __future__ import annotations
 
 import multiprocessing as mp
+import threading
 import zlib
 from pathlib import Path
 
@@ -20,13 +21,22 @@ from ..envs import Env, make
 from .store import Dataset
 
 
-def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True,
-                   env: Env | None = None) -> np.ndarray:
+_RENDERERS = threading.local()
+
+
+def renderer(domain: str, fast_rendering: bool = True) -> Env:
+    """An environment of ``domain`` kept for rendering stored states, one per quality and thread: making one
+    and its first frame cost ~0.5-2 s, as much as 50-200 frames, and a request renders up to four times."""
+    envs = _RENDERERS.__dict__.setdefault("envs", {})
+    if (domain, fast_rendering) not in envs:
+        envs[domain, fast_rendering] = make(domain, fast_rendering=fast_rendering)
+    return envs[domain, fast_rendering]
+
+
+def render_physics(domain: str, physics: np.ndarray, size: int = 64, fast_rendering: bool = True) -> np.ndarray:
     """Frames (N, size, size, 3) for stored physics states of ``domain``; ``fast_rendering=False`` renders
-    at dm_control's default quality (shadows, multisampling), as a user's own clip would be. ``env``: an
-    environment of ``domain`` made with that ``fast_rendering`` to reuse (making one and its first frame
-    cost ~1-2 s, as much as 20 frames)."""
-    env = env if env is not None else make(domain, fast_rendering=fast_rendering)
+    at dm_control's default quality (shadows, multisampling), as a user's own clip would be."""
+    env = renderer(domain, fast_rendering)
     frames = np.empty((len(physics), size, size, 3), np.uint8)
     for i, ps in enumerate(physics):
         env.set_physics_state(ps)

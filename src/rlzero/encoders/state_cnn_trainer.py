@@ -24,7 +24,6 @@ import torch.nn.functional as F
 from ..configs import Config
 from ..data.balance import cluster_balanced_weights
 from ..data.render import render_physics
-from ..envs import Env, make
 from ..files import atomic_path, atomic_write_text
 from .base import resize_batch
 from .state_cnn import StateCNN, StateCNNConfig, StateEncoder, stack_frames, stack_indices
@@ -83,13 +82,10 @@ def render_segments(domain: str, physics: np.ndarray, starts: np.ndarray, length
     rng = np.random.default_rng(seed)
     out = np.empty((len(starts), length, size, size, 3), np.uint8)
     settings = []
-    envs: dict[str, Env] = {}  # one per quality, reused
     for i, start in enumerate(starts):
         quality = "default" if rng.random() < mix.default_quality else "fast"
         source = int(rng.choice(mix.sizes))
-        if quality not in envs:
-            envs[quality] = make(domain, fast_rendering=quality == "fast")
-        frames = render_physics(domain, physics[start : start + length], source, quality == "fast", envs[quality])
+        frames = render_physics(domain, physics[start : start + length], source, quality == "fast")
         setting = {"quality": quality, "size": source}
         if mix.h264 > 0 and rng.random() < mix.h264:  # drawn only when asked: the other settings stay as they were
             setting["h264"] = round(float(rng.uniform(2, 8)), 1)
