@@ -88,8 +88,9 @@ def main() -> None:
             results = {}
             for condition in ("idle", "busy"):
                 with busy_cores(args.hogs if condition == "busy" else 0):
-                    results[condition] = {"load_average_1min": os.getloadavg()[0],
-                                          **time_all(trees, invocations, args.repeats)}
+                    timed = time_all(trees, invocations, args.repeats)
+                    # read at the end: the 1-minute average lags, and at the start it shows the idle runs
+                    results[condition] = {"load_average_1min": os.getloadavg()[0], **timed}
         finally:
             if args.baseline:
                 subprocess.run(["git", "worktree", "remove", "--force", str(worktree)], cwd=REPO, check=True)
