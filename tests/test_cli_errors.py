@@ -188,6 +188,13 @@ def test_help_and_bad_arguments_import_no_torch(argv):
     assert heavy == "", printed[-300:]
 
 
+@pytest.mark.parametrize("option", [["--explorer", "ppo"], ["--set", "widht=3"]])
+def test_collect_checks_its_explorer_and_settings_before_importing_torch(tmp_path, option):
+    printed, heavy = _heavy_imports(["collect", "--domain", "walker", "--steps", "9", "--out", str(tmp_path / "x"),
+                                     *option])
+    assert "torch" not in heavy.split(",") and not (tmp_path / "x").exists(), (heavy, printed[-300:])
+
+
 def test_info_reads_a_dataset_without_torch(tmp_path):
     from rlzero.data.collect import collect
 

@@ -13,7 +13,8 @@ import torch
 from rlzero.data import collect as collect_module
 from rlzero.data.collect import EXPLORER_CHECKPOINT, collect, next_physics
 from rlzero.data.exorl import export_exorl, import_exorl
-from rlzero.data.explorers import RNDConfig, TaskConfig, TaskExplorer, make_explorer
+from rlzero.data.explorer_config import RNDConfig, TaskConfig
+from rlzero.data.explorers import TaskExplorer, make_explorer
 from rlzero.data.render import render_dataset, render_physics, renderer
 from rlzero.data.store import Dataset, DatasetError
 from rlzero.envs import make

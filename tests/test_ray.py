@@ -13,7 +13,7 @@ import pytest
 
 from rlzero.data import Dataset
 from rlzero.data.collect import collect
-from rlzero.data.explorers import RNDConfig
+from rlzero.data.explorer_config import RNDConfig
 from rlzero.data.store import DatasetError
 
 ray = pytest.importorskip("ray", reason="Ray is the optional extra rlzero[ray] (make installs it)")

@@ -47,11 +47,7 @@ def collect(
     check_domain(domain)
     if steps <= 0:
         fail(f"--steps must be positive, got {steps}")
-    import torch
-
-    from .data.collect import collect as run
-    from .data.explorers import config_class, explorer_task
-    from .data.store import DatasetError
+    from .data.explorer_config import config_class, explorer_task
 
     try:
         explorer_task(explorer, domain)
@@ -61,6 +57,11 @@ def collect(
     if overrides and settings is None:
         fail(f"--set configures the rnd and task:<task> explorers; {explorer} has no settings")
     config = settings(**_parse_overrides(overrides, settings)) if settings else None
+    import torch
+
+    from .data.collect import collect as run
+    from .data.store import DatasetError
+
     torch.set_num_threads(1)  # small nets: one thread each, so two collections can share two cores
     try:
         if ray or ray_address:

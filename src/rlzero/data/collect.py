@@ -15,8 +15,8 @@ import numpy as np
 from tqdm import tqdm
 
 from ..envs import get_domain
-from .explorers import (ActorCriticConfig, ActorCriticExplorer, Explorer, TaskExplorer, explorer_task,
-                        make_explorer)
+from .explorer_config import ActorCriticConfig, explorer_task
+from .explorers import ActorCriticExplorer, Explorer, TaskExplorer, make_explorer
 from .store import Dataset, DatasetError
 
 EXPLORER_CHECKPOINT = "explorer.pt"

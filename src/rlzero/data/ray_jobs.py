@@ -34,7 +34,8 @@ from tqdm import tqdm
 
 from ..envs import get_domain
 from .collect import open_run, refill, run_episode
-from .explorers import ActorCriticConfig, ActorCriticExplorer, make_explorer
+from .explorer_config import ActorCriticConfig
+from .explorers import ActorCriticExplorer, make_explorer
 from .store import Dataset, DatasetError
 
 RAY_HINT = "pip install 'rlzero[ray]'"
