@@ -11,7 +11,6 @@ TASK_PREFIX = "task:"
 EXPLORERS = ("rnd", "random", f"{TASK_PREFIX}<task>")
 
 
-
 @dataclass(frozen=True)
 class ActorCriticConfig:
     """What every actor-critic explorer has: its nets, its learning and its replay buffer."""
