@@ -122,6 +122,24 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     return row
 
 
+def task_cells(args: argparse.Namespace) -> list[tuple[str, int, str]]:
+    """(domain, task index, task) of every task asked for: ``--tasks`` of each of ``--domains`` (all by default)."""
+    return [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])
+            if not args.tasks or task in args.tasks]
+
+
+def run_cells(fn, cells: list[tuple[str, int, str]], args: argparse.Namespace) -> list[dict]:
+    """``fn(domain, j, task, args)`` of every cell, as Ray tasks of one CPU each with ``--ray`` or ``--ray-address``
+    (the pipelines load in the workers)."""
+    if not (args.ray or args.ray_address):
+        return [fn(d, j, task, args) for d, j, task in cells]
+    from rlzero.data.ray_jobs import init_ray
+
+    ray = init_ray(args.ray_address, args.workers)
+    remote = ray.remote(num_cpus=1)(fn)
+    return ray.get([remote.remote(d, j, task, args) for d, j, task in cells])
+
+
 def matching_change(text: str) -> dict:
     """'steps=50,lr=0.1' -> {'steps': 50, 'lr': 0.1}: fields of MatchingConfig, each of its own type."""
     types = {f.name: type(getattr(MatchingConfig(), f.name)) for f in dataclasses.fields(MatchingConfig)}
@@ -213,16 +231,8 @@ def main() -> None:
             replay_clip(replay, args.tasks[0], args.agent_episode, start=args.agent_start)
         except (DatasetError, ValueError, OSError) as exc:
             p.error(f"--agent-replay: {exc}")
-    cells = [(d, j, task) for d in args.domains for j, task in enumerate(TASKS[d])
-             if not args.tasks or task in args.tasks]
-    if args.ray or args.ray_address:
-        from rlzero.data.ray_jobs import init_ray
-
-        ray = init_ray(args.ray_address, args.workers)
-        remote = ray.remote(num_cpus=1)(task_row)
-        rows = ray.get([remote.remote(d, j, task, args) for d, j, task in cells])
-    else:
-        rows = [task_row(d, j, task, args) for d, j, task in cells]
+    cells = task_cells(args)
+    rows = run_cells(task_row, cells, args)
     fresh = {d: {"tasks": {task: row for (d2, _, task), row in zip(cells, rows) if d2 == d},
                  "command": command(d, args)} for d in args.domains}
     stem = args.name + ("" if args.condition == "ours-64" else f"_{args.condition}")

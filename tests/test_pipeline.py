@@ -92,7 +92,7 @@ def test_imitate_command_writes_every_output(artefacts, tmp_path):
     assert 0 <= summary["return"] <= 1000
     assert summary["distinct_states"] == len(set(summary["dataset_indices"]))
     assert "state-cnn" in summary["projected_onto"]  # the default: the grounding set, no frames needed
-    assert summary["imitation"]["method"] == "closed_form"
+    assert summary["imitation"] == {"method": "matching", "starts": "clip"}  # the walker's measured default
 
 
 def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):

@@ -43,6 +43,15 @@ decided its method again on fresh clips (seeds 5000, 7000, 9000), since 4 develo
 few to tell these settings apart: with the new encoder the closed form led, 0.81 against the old default's
 0.72 (matching 0.79); on fresh held-out clips 0.67 against 0.45. So the quadruped is back on the closed form.
 
+Session 30 decided every domain's method again on ten clips per task instead of one (benchmarks/clip_spread.py,
+clip_spread*.md: dm_control's default rendering at 256 px, 5 episodes per clip), since one clip's fraction had
+ranged over 0.39-1.48 on the quadruped. The rule, written before any method but the defaults had been seen on those
+clips: the highest mean over a domain's tasks replaces its default if it leads by 0.05, loses no task by more than
+0.10 and answers within 1 s, and then does not lose on fresh clips. The walker moved to ``matching``: 0.862 against
+the closed form's 0.788 (stand 1.07 / 0.96, walk 0.71 / 0.70, run 0.80 / 0.71), held out 0.858 against 0.762. The
+other three kept theirs, which were already the highest (cheetah matching 0.55, quadruped closed form 0.80,
+stickman kernel 0.84).
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -56,7 +65,8 @@ METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "trac
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching"}
+MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching",
+                    ("walker", "state-cnn"): "matching"}
 
 
 def default_method(domain: str, projector: str) -> str:
