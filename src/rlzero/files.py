@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -28,18 +29,39 @@ WEIGHTS_FILE = "model.safetensors"
 T = TypeVar("T")
 
 
+def _read_umask() -> int:
+    """The process's umask (read once, at import: setting it to read it is not thread-safe later)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()
+
+
+def _mode_for(target: Path) -> int:
+    """What ``open(target, "w")`` would leave: the existing file's mode, or 0o666 less the umask for a new one
+    (mkstemp's temporary files are 0o600, which left every output unreadable to the user's group and others)."""
+    try:
+        return stat.S_IMODE(target.stat().st_mode)
+    except FileNotFoundError:
+        return 0o666 & ~_UMASK
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a fresh temporary sibling of ``path`` to write; on success fsync it and rename it over ``path``.
 
     The temporary name keeps the suffix (libraries that pick a format from it still work) and is unique,
-    so concurrent writers of one target never share a temporary file. On error it is removed.
+    so concurrent writers of one target never share a temporary file. On error it is removed. The file gets
+    the mode a plain write would give it.
     """
     target = Path(path)
     fd, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}")
     os.close(fd)
     tmp = Path(name)
     try:
+        os.chmod(tmp, _mode_for(target))
         yield tmp
         fd = os.open(tmp, os.O_RDONLY)
         try:
