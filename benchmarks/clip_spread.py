@@ -127,7 +127,6 @@ def main() -> None:
     unknown = set(args.tasks) - {t for d in args.domains for t in TASKS[d]}
     if unknown:
         p.error(f"--tasks {' '.join(sorted(unknown))}: not a task of {', '.join(args.domains)}")
-    torch.set_num_threads(1)
     cells = task_cells(args)
     rows = run_cells(task_clips, cells, args)
     results = {}
