@@ -4,16 +4,19 @@
 of stand and walk ranged from 0.39 to 1.48 of reward inference with the same product (session 30), so one clip
 says little about whether a floor is met, and a comparison on a handful of clips says little about which of two
 candidates is better. Here each task gets ``--clips`` clips, each the best 64-step window (after step 100) of
-its own seeded episode of the model's reward-inference policy, rendered under ``--condition`` and handed to
-``RLZero.load(domain).from_video`` with the domain's default method (or each of ``--methods``). Beside it: the
-clip's true states imitated in closed form, what a perfect projection would give.
+its own seeded episode of the model's reward-inference policy (an episode whose best window earns less a step
+than ``--min-clip-share`` of reward inference's mean never did the task; the next seed is drawn), rendered under
+``--condition``
+and handed to ``RLZero.load(domain).from_video`` with the domain's default method (or each of ``--methods``).
+Beside it: the clip's true states imitated in closed form, what a perfect projection would give.
 
 Reported per task: the mean fraction of reward inference with a bootstrap 90% interval, the median, the range,
 and how many clips reach the floor where the issue sets one. The expert is the model's own reward-inference
 policy, as in ``video_to_behaviour.py`` (see its docstring for what that means).
 
     python benchmarks/clip_spread.py [--domains ...] [--tasks stand walk] [--clips 10] [--episodes 5]
-        [--seed 131000] [--condition default-256] [--methods closed_form matching ...] [--ray]
+        [--seed 131000] [--condition default-256] [--min-clip-share 0.5] [--methods closed_form matching ...]
+        [--ray]
 """
 
 from __future__ import annotations
@@ -28,13 +31,12 @@ import torch
 
 from _results import write_results
 from rlzero.artifacts import bfm_dir
-from rlzero.data.render import render_physics
-from rlzero.envs import DOMAINS
+from rlzero.envs import DOMAINS, make
 from rlzero.evaluate.experts import policy_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.imitate import METHODS, Policy
 from rlzero.pipeline import RLZero
-from video_to_behaviour import CONDITIONS, FLOORS, TASKS, run_cells, task_cells
+from video_to_behaviour import CONDITIONS, FLOORS, TASKS, clip_frames, run_cells, task_cells
 
 RESULTS = Path(__file__).parent / "results"
 BOOTSTRAP = 10_000
@@ -46,16 +48,21 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
     torch.set_num_threads(1)
     rz = RLZero.load(domain)
     inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE)
-    size, fast = CONDITIONS[args.condition]
     t0 = time.perf_counter()
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=1000).mean
     methods = args.methods or [rz.default_method]
-    clips = []
-    for i in range(args.clips):
+    floor_reward = args.min_clip_share * reference / make(domain).spec.episode_length
+    clips, skipped = [], []
+    for i in range(3 * args.clips):
+        if len(clips) == args.clips:
+            break
         clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 100 * i + j,
                            label="reward inference")
-        frames = render_physics(domain, clip.physics, size, fast)
+        if clip.mean_reward < floor_reward:  # the episode never did the task: not an expert clip
+            skipped.append({"clip_seed": clip.episode, "clip_mean_reward": clip.mean_reward})
+            continue
+        frames = clip_frames(domain, clip.physics, args.condition)
         row = {"clip_seed": clip.episode, "clip_start": clip.start, "clip_mean_reward": clip.mean_reward,
                "methods": {}, "request_s": {}}
         for method in methods:
@@ -69,7 +76,11 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
         clips.append(row)
         print(f"{domain} {task} clip {i}: " + ", ".join(f"{m} {f:.2f}" for m, f in row["methods"].items())
               + f", true states {row['true_states']:.2f}", flush=True)
+    if len(clips) < args.clips:
+        raise RuntimeError(f"{domain} {task}: only {len(clips)} of {3 * args.clips} episodes reached a window of mean "
+                           f"reward {floor_reward:.3f}")
     return {"reward_inference": reference, "default": rz.default_method, "methods": methods, "clips": clips,
+            "skipped": skipped,
             "floor": 0.9 if (domain, task) in FLOORS else None, "minutes": (time.perf_counter() - t0) / 60}
 
 
@@ -90,7 +101,11 @@ def markdown(results: dict, args: argparse.Namespace, command: str) -> str:
              "reward-inference return, "
              f"both over {args.episodes} episodes of seed 1000. 'true states' imitates the clip's own states in "
              "closed form (a perfect projection). Mean [bootstrap 90% interval], median, range; at floor = clips "
-             "reaching the issue's floor.", "",
+             "reaching the issue's floor. Episodes whose best window earned less a step than "
+             f"{args.min_clip_share:g} of reward inference's mean never did the task and were replaced by the next "
+             "seed (skipped: "
+             + (", ".join(f"{d} {t} {len(r['skipped'])}" for (d, t), r in results.items() if r["skipped"]) or "none")
+             + ").", "",
              "| domain | task | reward inference | floor | method | mean [90%] | median | range | at floor "
              "| request s (median) |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -113,6 +128,9 @@ def main() -> None:
     p.add_argument("--clips", type=int, default=10)
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=131000, help="clip i of a domain's task j: episode seed + 100 i + j")
+    p.add_argument("--min-clip-share", type=float, default=0.0, help="an episode whose best window earns less a step "
+                   "than this share of reward inference's mean never did the task: the next seed is drawn (0: every "
+                   "episode; session 30's results)")
     p.add_argument("--condition", choices=list(CONDITIONS), default="default-256")
     p.add_argument("--methods", nargs="*", choices=METHODS, default=[], help="imitation methods (default: each "
                    "domain's own)")
@@ -137,6 +155,7 @@ def main() -> None:
     command = (f"python benchmarks/clip_spread.py --domains {' '.join(args.domains)}"
                f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''} --clips {args.clips} --episodes "
                f"{args.episodes} --seed {args.seed} --condition {args.condition}"
+               f"{f' --min-clip-share {args.min_clip_share:g}' if args.min_clip_share else ''}"
                f"{' --methods ' + ' '.join(args.methods) if args.methods else ''}"
                f"{'' if args.name == 'clip_spread' else ' --name ' + args.name}")
     keyed = {f"{d} {t}": r for (d, t), r in results.items()}

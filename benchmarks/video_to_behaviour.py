@@ -40,7 +40,7 @@ import torch
 from _results import with_kept_domains
 from rlzero.artifacts import bfm_dir, index_dir
 from rlzero.data import Dataset, DatasetError
-from rlzero.data.render import render_physics
+from rlzero.data.render import render_physics, renderer
 from rlzero.envs import DOMAINS
 from rlzero.evaluate.experts import policy_clip, replay_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
@@ -55,9 +55,33 @@ TASKS = {"walker": ["stand", "walk", "run"], "cheetah": ["run", "walk"], "quadru
          "stickman": ["stand", "walk"]}
 FLOORS = {("walker", "stand"), ("walker", "walk"), ("quadruped", "stand"), ("quadruped", "walk"),
           ("stickman", "stand"), ("cheetah", "walk")}
+#: how a clip is rendered: name -> (frame size, our fast rendering); "dmc-240x320" is dm_control's own
+#: ``Physics.render`` at its default 240x320 through the domain's camera, not square; "-h264": then an mp4 round trip
 CONDITIONS = {"ours-64": (64, True), "default-64": (64, False), "default-128": (128, False),
-              "default-256": (256, False), "ours-64-h264": (64, True), "default-256-h264": (256, False)}
+              "default-256": (256, False), "ours-64-h264": (64, True), "default-256-h264": (256, False),
+              "dmc-240x320": (240, False), "dmc-240x320-h264": (240, False)}
+DMC_WIDTH = 320
 METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "tracking")
+
+
+def clip_frames(domain: str, physics: np.ndarray, condition: str, hold: bool = False) -> np.ndarray:
+    """A clip's frames as a user would bring them under ``condition``; ``hold``: its middle frame for the clip's
+    length, a photo-like video of the expert's pose held still."""
+    size, fast = CONDITIONS[condition]
+    if condition.startswith("dmc-"):
+        env = renderer(domain, fast_rendering=False)
+        frames = []
+        for state in physics:
+            env.set_physics_state(state)
+            frames.append(env.physics.render(size, DMC_WIDTH, camera_id=env.spec.camera_id))
+        frames = np.stack(frames)
+    else:
+        frames = render_physics(domain, physics, size, fast)
+    if hold:
+        frames = np.repeat(frames[len(frames) // 2][None], len(frames), 0)
+    if condition.endswith("-h264"):  # what a user's video is: an mp4 (H.264, imageio's default quality)
+        frames = h264_round_trip(frames)
+    return frames
 
 
 def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
@@ -67,7 +91,6 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     rz = RLZero.load(domain)
     old = RLZero.load(domain, encoder="pixels") if (index_dir(domain) / "manifest.json").exists() else None
     inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE)
-    size, fast = CONDITIONS[args.condition]
     t0 = time.perf_counter()
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=args.seed)
@@ -76,11 +99,7 @@ def task_row(domain: str, j: int, task: str, args: argparse.Namespace) -> dict:
     else:
         clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 1000 + j,
                            label="reward inference")
-    frames = render_physics(domain, clip.physics, size, fast)
-    if args.hold:  # the expert's pose held still: its middle frame for the clip's length, as a photo-like video
-        frames = np.repeat(frames[len(frames) // 2][None], len(frames), 0)
-    if args.condition.endswith("-h264"):  # what a user's video is: an mp4 (H.264, imageio's default quality)
-        frames = h264_round_trip(frames)
+    frames = clip_frames(domain, clip.physics, args.condition, hold=args.hold)
     row = {"reward_inference": reference.mean, "clip_mean_reward": clip.mean_reward, "clip_seed": clip.episode,
            "clip_start": clip.start, "floor": 0.9 if (domain, task) in FLOORS else None, "methods": {}}
     runs = [(f"state-cnn, {m}", rz, m) for m in args.methods]
