@@ -5,10 +5,9 @@ of stand and walk ranged from 0.39 to 1.48 of reward inference with the same pro
 says little about whether a floor is met, and a comparison on a handful of clips says little about which of two
 candidates is better. Here each task gets ``--clips`` clips, each the best 64-step window (after step 100) of
 its own seeded episode of the model's reward-inference policy (an episode whose best window earns less a step
-than ``--min-clip-share`` of reward inference's mean never did the task; the next seed is drawn), rendered under
-``--condition``
-and handed to ``RLZero.load(domain).from_video`` with the domain's default method (or each of ``--methods``).
-Beside it: the clip's true states imitated in closed form, what a perfect projection would give.
+than ``--min-clip-share`` of reward inference's mean never did the task; the next seed is drawn), rendered
+under ``--condition`` and handed to ``RLZero.load(domain).from_video`` with the domain's default method (or each
+of ``--methods``). Beside it: the clip's true states imitated in closed form, what a perfect projection would give.
 
 Reported per task: the mean fraction of reward inference with a bootstrap 90% interval, the median, the range,
 and how many clips reach the floor where the issue sets one. The expert is the model's own reward-inference
@@ -77,7 +76,7 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
         print(f"{domain} {task} clip {i}: " + ", ".join(f"{m} {f:.2f}" for m, f in row["methods"].items())
               + f", true states {row['true_states']:.2f}", flush=True)
     if len(clips) < args.clips:
-        raise RuntimeError(f"{domain} {task}: only {len(clips)} of {3 * args.clips} episodes reached a window of mean "
+        raise RuntimeError(f"{domain} {task}: only {len(clips)} of {3 * args.clips} episodes had a window of mean "
                            f"reward {floor_reward:.3f}")
     return {"reward_inference": reference, "default": rz.default_method, "methods": methods, "clips": clips,
             "skipped": skipped,
