@@ -14,8 +14,8 @@ and how many clips reach the floor where the issue sets one. The expert is the m
 policy, as in ``video_to_behaviour.py`` (see its docstring for what that means).
 
     python benchmarks/clip_spread.py [--domains ...] [--tasks stand walk] [--clips 10] [--episodes 5]
-        [--seed 131000] [--condition default-256] [--min-clip-share 0.5] [--methods closed_form matching ...]
-        [--ray]
+        [--seed 131000] [--condition default-256] [--min-clip-share 0.5] [--encoder pixels]
+        [--methods closed_form matching ...] [--ray]
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
     """Every clip of one task: the product's and the true states' fraction of reward inference (a Ray task
     with ``--ray``)."""
     torch.set_num_threads(1)
-    rz = RLZero.load(domain)
+    rz = RLZero.load(domain, encoder=args.encoder)
     inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE)
     t0 = time.perf_counter()
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
@@ -93,7 +93,8 @@ def summary(fractions: list[float], floor: float | None) -> dict:
 
 
 def markdown(results: dict, args: argparse.Namespace, command: str) -> str:
-    lines = [f"# Video -> behaviour over {args.clips} expert clips per task ({args.condition})", "",
+    projector = f", {args.encoder} encoder" if args.encoder else ""
+    lines = [f"# Video -> behaviour over {args.clips} expert clips per task ({args.condition}{projector})", "",
              f"`{command}`", "",
              "Each clip is the best 64-step window of its own seeded episode of the model's reward-inference policy; "
              "fraction = the return of the product's policy (each method; * the domain's default) over the "
@@ -131,6 +132,8 @@ def main() -> None:
                    "than this share of reward inference's mean never did the task: the next seed is drawn (0: every "
                    "episode; session 30's results)")
     p.add_argument("--condition", choices=list(CONDITIONS), default="default-256")
+    p.add_argument("--encoder", help="project with this encoder instead of the default state encoder (e.g. pixels: "
+                   "the paper's frame-stack retrieval over the committed frame index)")
     p.add_argument("--methods", nargs="*", choices=METHODS, default=[], help="imitation methods (default: each "
                    "domain's own)")
     p.add_argument("--name", default="clip_spread")
@@ -155,6 +158,7 @@ def main() -> None:
                f"{' --tasks ' + ' '.join(args.tasks) if args.tasks else ''} --clips {args.clips} --episodes "
                f"{args.episodes} --seed {args.seed} --condition {args.condition}"
                f"{f' --min-clip-share {args.min_clip_share:g}' if args.min_clip_share else ''}"
+               f"{f' --encoder {args.encoder}' if args.encoder else ''}"
                f"{' --methods ' + ' '.join(args.methods) if args.methods else ''}"
                f"{'' if args.name == 'clip_spread' else ' --name ' + args.name}")
     keyed = {f"{d} {t}": r for (d, t), r in results.items()}
