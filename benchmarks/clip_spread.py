@@ -30,7 +30,7 @@ import torch
 
 from _results import write_results
 from rlzero.artifacts import bfm_dir
-from rlzero.envs import DOMAINS, make
+from rlzero.envs import DOMAINS, get_domain
 from rlzero.evaluate.experts import policy_clip
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.imitate import METHODS, Policy
@@ -51,7 +51,7 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=1000).mean
     methods = args.methods or [rz.default_method]
-    floor_reward = args.min_clip_share * reference / make(domain).spec.episode_length
+    floor_reward = args.min_clip_share * reference / get_domain(domain).spec.episode_length
     clips, skipped = [], []
     for i in range(3 * args.clips):
         if len(clips) == args.clips:
