@@ -49,6 +49,26 @@ def test_seeded_determinism(domain):
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
+def test_an_env_on_a_copied_compiled_model_runs_as_one_compiled_from_xml(domain):
+    """Envs share one compilation of the XML (each gets a copy of the model): nothing may change for that."""
+    from dm_control.rl import control
+
+    d = get_domain(domain)
+    make(domain, seed=0)  # the compiled prototype exists and has been used once
+    kwargs = {} if d.control_timestep is None else {"control_timestep": d.control_timestep}
+    fresh = control.Environment(d.make_physics(), d.make_tasks(random=np.random.RandomState(3))[d.spec.tasks[-1]],
+                                time_limit=d.time_limit, **kwargs)
+    copied = make(domain, task=d.spec.tasks[-1], seed=3, fast_rendering=False)
+    actions = np.random.default_rng(2).uniform(-1, 1, (40, DIMS[domain][1]))
+    ours = [copied.reset()] + [copied.step(a).state for a in actions]
+    ts = fresh.reset()
+    theirs = [ts.observation] + [fresh.step(a).observation for a in actions]
+    np.testing.assert_array_equal(np.stack(ours), np.stack([np.concatenate([np.ravel(v) for v in o.values()])
+                                                            for o in theirs]).astype(np.float32))
+    assert d.physics().model.ptr is not d.physics().model.ptr, "envs must not share one model"
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
 def test_physics_set_get_gives_identical_frame_and_state(domain):
     env = make(domain, seed=0)
     env.reset()
