@@ -105,6 +105,27 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
     assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
+def test_the_repertoire_is_built_by_the_cli_and_retrieved_from_by_a_request(artefacts, monkeypatch):
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
+    with pytest.raises(ArtefactError, match="rlzero repertoire --domain walker"):
+        RLZero.load("walker").from_video(artefacts / "clip.mp4", method="repertoire")
+    r = _cli("repertoire", "--domain", "walker", "--rewards", "4", "--windows", "2", "--episodes", "1", "--horizon",
+             "12", "--skip", "4", env={"RLZERO_ARTIFACTS": str(artefacts)})
+    assert r.returncode == 0, r.stderr
+    rz = RLZero.load("walker")
+    assert f"{4 + 2 + len(rz.projector.grounding.z)} behaviours" in r.stdout  # rewards, windows, grounding z's
+    result = rz.from_video(artefacts / "clip.mp4", method="repertoire", with_frames=False)
+    rows, d = rz.repertoire().nearest(result.projection.states)
+    assert result.imitation == {"method": "repertoire", "row": int(rows[0]), "distance": round(float(d[0]), 3)}
+    np.testing.assert_array_equal(result.z, rz.repertoire().z[rows[0]])
+    bad = _cli("repertoire", "--domain", "walker", "--horizon", "10", "--skip", "10")
+    assert bad.returncode != 0 and "must exceed skip" in bad.stderr
+    from rlzero.verify import verify
+
+    checked = {folder.name: (what, error) for folder, what, error in verify(artefacts / "walker")}
+    assert checked["repertoire"] == (f"repertoire of {len(rz.repertoire()):,} behaviours", "")
+
+
 @pytest.mark.parametrize("method", ["kernel", "matching"])
 def test_imitation_keeps_what_it_reads_of_rho_between_requests(artefacts, monkeypatch, method):
     from rlzero.imitate import infer_z

@@ -70,6 +70,16 @@ def state_encoder_dir(domain: str) -> Path:
     return artifacts_root() / domain / "state_encoder"
 
 
+def repertoire_dir(domain: str) -> Path:
+    """The committed repertoire of ``domain``: reward-free z's and the statistics of what each was seen to do."""
+    return artifacts_root() / domain / "repertoire"
+
+
+def missing_repertoire_message(domain: str) -> str:
+    return (f"no repertoire for {domain} at {repertoire_dir(domain)}; make it with "
+            f"`rlzero repertoire --domain {domain}` (rollouts of the FB model, about 10 minutes on one core)")
+
+
 def language_dir(domain: str) -> Path:
     """The committed caption library of ``domain``: grounding clips described in words, for text prompts."""
     return artifacts_root() / domain / "language"

@@ -357,8 +357,10 @@ def imitate(
                                + ", ".join(f"{m} for {d} with {e}" for (d, e), m in MEASURED_METHODS.items())
                                + f", else {DEFAULT_METHOD}; why: rlzero.imitate); closed_form (the paper's), "
                                "discriminator (Theorem 1), kernel (reward inference on the clip's kernel density), "
-                               "matching (the z whose occupancy F predicts nearest the clip's), search (candidate z's "
-                               "tried in short simulated rollouts) or tracking (a z per phase of the clip, in order)"),
+                               "matching (the z whose occupancy F predicts nearest the clip's), repertoire (the z whose "
+                               "observed rollouts look most like the clip; `rlzero repertoire`), search (candidate "
+                               "z's tried in short simulated rollouts) or tracking (a z per phase of the clip, in "
+                               "order)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     index_dataset: Path = typer.Option(None, help="a rendered dataset with a frame index to search instead of the "
                                        "grounding set"),
@@ -374,6 +376,41 @@ def imitate(
     _request(lambda rz: rz.from_video(video, method=method), f"projecting {video.name}", domain=domain, out=out,
              task=task, method=method, model=model, index_dataset=index_dataset, encoder=encoder, mirror=mirror,
              seed=seed, as_json=as_json)
+
+
+@app.command()
+def repertoire(
+    domain: str = typer.Option(..., help="walker, cheetah, quadruped or stickman"),
+    out: Path = typer.Option(None, help="folder to write (default: artifacts/<domain>/repertoire)"),
+    rewards: int = typer.Option(768, help="z's of random linear state rewards (every second one sparse)"),
+    windows: int = typer.Option(256, help="z's that distribution-match a window of the grounding rollouts"),
+    episodes: int = typer.Option(2, help="rollouts per z, from different seeded resets"),
+    horizon: int = typer.Option(300, help="steps per rollout"),
+    skip: int = typer.Option(100, help="first steps of each rollout left out of its description"),
+    seed: int = typer.Option(700_000),
+) -> None:
+    """Propose reward-free z's and observe what each does: the table the repertoire method retrieves from."""
+    import time
+
+    from .artifacts import repertoire_dir
+    from .imitate.repertoire import RepertoireConfig
+    from .pipeline import ArtefactError, RLZero
+
+    check_domain(domain)
+    try:
+        cfg = RepertoireConfig(rewards=rewards, windows=windows, episodes=episodes, horizon=horizon, skip=skip,
+                               seed=seed)
+    except ValueError as exc:
+        fail(str(exc))
+    start = time.perf_counter()
+    try:
+        rz = RLZero.load(domain)
+        table = rz.build_repertoire(cfg, progress=lambda done, total: typer.echo(
+            f"{domain}: {done}/{total} rollouts, {time.perf_counter() - start:.0f} s", err=True))
+    except (ArtefactError, ValueError) as exc:
+        fail(str(exc))
+    folder = table.save(out or repertoire_dir(domain))
+    typer.echo(f"{domain}: {len(table)} behaviours in {time.perf_counter() - start:.0f} s -> {folder}")
 
 
 @app.command()

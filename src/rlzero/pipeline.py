@@ -26,6 +26,8 @@ from .artifacts import (
     missing_grounding_message,
     missing_index_message,
     missing_language_message,
+    missing_repertoire_message,
+    repertoire_dir,
     state_encoder_dir,
 )
 from .bfm import FBModel
@@ -43,6 +45,7 @@ from .imagine.mapper import LatentMapper
 from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
 from .imitate.kernel import KernelSample
 from .imitate.matching import MatchingConfig, MatchingSample
+from .imitate.repertoire import Repertoire, RepertoireConfig, RepertoireError, build_repertoire
 from .imitate.search import search_z
 from .language.bridge import load_bridge
 from .language import DEFAULT_ROUTE, ROUTES
@@ -102,6 +105,7 @@ class RLZero:
         self._bridge: LatentMapper | None = None
         self._kernel: KernelSample | None = None
         self._matching: MatchingSample | None = None
+        self._repertoire: Repertoire | None = None
         self.matching = MatchingConfig.measured(model.domain)  # the matching method's; set before its first request
 
     @classmethod
@@ -218,6 +222,10 @@ class RLZero:
         if method == "matching":
             z = self.matching_sample().z(self.model, projection.states, self.matching)
             return Policy(self.model, z), {"method": method, "starts": self.matching.starts}
+        if method == "repertoire":
+            rows, distances = self.repertoire().nearest(projection.states)
+            return Policy(self.model, self.repertoire().z[rows[0]].copy()), {
+                "method": method, "row": int(rows[0]), "distance": round(float(distances[0]), 3)}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
@@ -241,6 +249,28 @@ class RLZero:
         if self._matching is None:
             self._matching = MatchingSample.of(self.model, self.dataset_states, self.matching)
         return self._matching
+
+    def repertoire(self) -> Repertoire:
+        """The domain's repertoire (:mod:`rlzero.imitate.repertoire`), loaded and checked on first use."""
+        if self._repertoire is None:
+            folder = repertoire_dir(self.domain)
+            if not folder.exists():
+                raise ArtefactError(missing_repertoire_message(self.domain))
+            try:
+                self._repertoire = Repertoire.load(folder, self.domain, model_sha256=self.model.sha256)
+            except RepertoireError as exc:
+                raise ArtefactError(str(exc)) from exc
+        return self._repertoire
+
+    def build_repertoire(self, cfg: RepertoireConfig = RepertoireConfig(), progress=None) -> Repertoire:
+        """Propose reward-free z's for this model and observe each in the simulator (offline; minutes)."""
+        grounding = getattr(self.projector, "grounding", None)
+        if grounding is None:
+            raise ArtefactError("a repertoire is built from the grounding set; load the pipeline with its default "
+                                "encoder")
+        match = lambda states: self.matching_sample().z(self.model, states, self.matching)  # noqa: E731
+        return build_repertoire(self.model, grounding.states, grounding.episode, grounding.z, self.dataset_states,
+                                match, cfg, self.model.sha256, progress)
 
     def imaginer(self) -> Imaginer:
         """The domain's video model and clip encoder, loaded on first use (video requests never need it)."""

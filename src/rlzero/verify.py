@@ -2,7 +2,7 @@
 
 Each kind of folder is known by the file that describes it: ``config.json`` beside ``model.safetensors``
 (FB models, video models, mappers, state encoders), ``grounding.json`` (grounding sets), ``captions.json``
-(caption libraries) and ``manifest.json`` (datasets). Each is loaded the way a request would load it,
+(caption libraries), ``repertoire.json`` (repertoires) and ``manifest.json`` (datasets). Each is loaded the way a request would load it,
 which verifies its checksums, so a damaged file is named before any work uses it.
 """
 
@@ -68,6 +68,20 @@ def _captions(folder: Path) -> str:
     return f"caption library ({library.kind}) of {len(library.clip_captions):,} clips"
 
 
+def _repertoire(folder: Path) -> str:
+    """A repertoire is also checked against the FB model beside it (``<domain>/bfm`` for ``<domain>/repertoire``):
+    its z's mean what they were seen to do only under the weights that acted on them."""
+    from .imitate.repertoire import Repertoire, RepertoireError
+
+    beside = folder.parent / "bfm" / CONFIG_FILE
+    try:
+        sha = json.loads(beside.read_text())["sha256"][WEIGHTS_FILE] if beside.is_file() else None
+        table = Repertoire.load(folder, model_sha256=sha)
+    except (RepertoireError, ValueError, KeyError) as exc:
+        raise VerifyError(str(exc)) from exc
+    return f"repertoire of {len(table):,} behaviours"
+
+
 def _dataset(folder: Path) -> str:
     from .data.store import Dataset, DatasetError
 
@@ -80,7 +94,7 @@ def _dataset(folder: Path) -> str:
 
 
 CHECKS = {"manifest.json": _dataset, "grounding.json": _grounding, "captions.json": _captions,
-          CONFIG_FILE: _model_folder}
+          "repertoire.json": _repertoire, CONFIG_FILE: _model_folder}
 
 
 def artefacts(root: Path) -> Iterator[tuple[Path, str]]:

@@ -18,6 +18,7 @@ from rlzero.bfm.config import FBConfig
 from rlzero.bfm.networks import Actor, BackwardMap, ForwardMap, ObsNormalizer, project_z
 from rlzero.files import (
     CONFIG_FILE,
+    WEIGHTS_FILE,
     load_model_weights,
     read_model_folder,
     save_model_folder,
@@ -57,6 +58,7 @@ class FBModel(nn.Module):
         self.domain = domain
         # what the model was trained on and for how long (written by the trainer; {} when unknown)
         self.provenance: dict = {}
+        self.sha256 = ""  # of the weights file it was loaded from: what artefacts made with it record
         self.obs_normalizer = ObsNormalizer(cfg.obs_dim)
         self.backward_map = BackwardMap(cfg)
         self.forward_map = ForwardMap(cfg)
@@ -170,5 +172,6 @@ class FBModel(nn.Module):
             )
         model = cls(cfg, domain)
         model.provenance = dict(meta.get("training") or {})
+        model.sha256 = str(meta["sha256"][WEIGHTS_FILE])
         load_model_weights(model, path, CheckpointError)
         return model.eval()

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 from ..lazy import lazy_attributes
 
-METHODS = ("closed_form", "discriminator", "kernel", "matching", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "matching", "repertoire", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)

@@ -1,0 +1,208 @@
+"""Imitation by retrieval: the z of a behaviour the model was *seen* to perform that looks most like the clip.
+
+Every other method finds z through the model's own predictions (B for the closed form and the kernel, F for
+matching), and on walk clips those predictions are where the loss is. On 12 walker and cheetah walk clips,
+the reward-inference policy's rollouts lay nearer the clip than the matching and closed-form policies' did, in
+state statistics and in mean B alike (session 32, docs/results.md): the objective ranks behaviours right, and
+F's optimisation of z misses the behaviour it ranks best. So the repertoire replaces prediction with
+observation, once per model and offline:
+
+1. propose z's without any task reward: reward inference on random linear rewards of the normalised state
+   (dense, and on 1-3 of its dimensions), distribution matching of windows of the grounding rollouts, and the
+   z's those rollouts were made with;
+2. roll each out from seeded resets and keep the statistics of the states it visits after a transient
+   (per-dimension mean and spread, in the grounding set's normalised units).
+
+A request describes its clip's projected states the same way and takes the z of the nearest description: a
+table look-up, with no simulation and no gradient at request time.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.numpy import load_file
+
+from ..bfm import FBModel
+from ..bfm.model import z_from_weighted_b
+from ..evaluate.rollout import rollout
+from ..files import atomic_write_text, file_sha256, save_tensors
+
+FORMAT, VERSION = "rlzero.repertoire", 1
+TABLE_FILE, META_FILE = "repertoire.safetensors", "repertoire.json"
+#: how each row's z was proposed
+FAMILIES = ("dense reward", "sparse reward", "matching of a grounding window", "grounding rollout z")
+
+
+class RepertoireError(RuntimeError):
+    """A repertoire that is missing, damaged, of another domain or of another model."""
+
+
+@dataclass(frozen=True)
+class RepertoireConfig:
+    rewards: int = 768  # random linear state rewards; every second one on 1-3 state dimensions
+    windows: int = 256  # matching z's of grounding windows
+    window: int = 32  # grounding rows per window (64 steps at the sets' stride of 2)
+    episodes: int = 2  # rollouts per z, from different resets
+    horizon: int = 300
+    skip: int = 100  # the transient from a reset, left out of the description
+    batch: int = 64  # episodes in lockstep
+    seed: int = 700_000  # resets and proposals: apart from every evaluation's seeds
+
+    def __post_init__(self) -> None:
+        if self.horizon <= self.skip:
+            raise ValueError(f"horizon ({self.horizon}) must exceed skip ({self.skip})")
+        if min(self.rewards, self.windows) < 0 or min(self.episodes, self.window, self.batch) < 1:
+            raise ValueError("rewards and windows must be >= 0; episodes, window and batch >= 1")
+
+
+def describe(states: np.ndarray, mean: np.ndarray, std: np.ndarray) -> np.ndarray:
+    """A stretch of behaviour as one vector: per-dimension mean and spread of its normalised states."""
+    x = (np.asarray(states, np.float64).reshape(-1, len(mean)) - mean) / std
+    if len(x) < 2:
+        raise ValueError(f"describing a behaviour needs at least 2 states, got {len(x)}")
+    return np.concatenate([x.mean(0), x.std(0)]).astype(np.float32)
+
+
+@dataclass
+class Repertoire:
+    """Proposed z's and what each did: ``stats[i]`` describes the states pi_{z[i]} visited."""
+
+    domain: str
+    z: np.ndarray  # (N, z_dim) float32
+    stats: np.ndarray  # (N, 2 state_dim) float32
+    family: np.ndarray  # (N,) int: index into FAMILIES
+    mean: np.ndarray  # (state_dim,) the normaliser: the grounding set's mean and std
+    std: np.ndarray
+    meta: dict
+
+    def __len__(self) -> int:
+        return len(self.z)
+
+    def nearest(self, states: np.ndarray, k: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Rows of the ``k`` behaviours described most like ``states``, and their squared distances."""
+        states = np.asarray(states, np.float32)
+        if states.ndim != 2 or states.shape[1] != len(self.mean):
+            raise ValueError(f"{self.domain} states have {len(self.mean)} dimensions, got shape {states.shape}")
+        d = np.square(self.stats - describe(states, self.mean, self.std)).sum(1)
+        rows = np.argsort(d, kind="stable")[:k]
+        return rows, d[rows]
+
+    def z_for(self, states: np.ndarray) -> np.ndarray:
+        return self.z[self.nearest(states)[0][0]].copy()
+
+    def save(self, folder: str | Path) -> Path:
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        save_tensors(folder / TABLE_FILE, {"z": self.z.astype(np.float32), "stats": self.stats.astype(np.float16),
+                                           "family": self.family.astype(np.int8),
+                                           "mean": self.mean.astype(np.float32), "std": self.std.astype(np.float32)})
+        meta = {"format": FORMAT, "version": VERSION, "domain": self.domain, "rows": len(self),
+                "families": list(FAMILIES), "sha256": {TABLE_FILE: file_sha256(folder / TABLE_FILE)}, **self.meta}
+        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=2))
+        return folder
+
+    @classmethod
+    def load(cls, folder: str | Path, expected_domain: str | None = None,
+             model_sha256: str | None = None) -> Repertoire:
+        """Open a saved repertoire; its table must match the checksum its json records and, where
+        ``model_sha256`` is given, it must have been made with that model's weights."""
+        folder = Path(folder)
+        meta_path, table_path = folder / META_FILE, folder / TABLE_FILE
+        if not meta_path.is_file():
+            raise RepertoireError(f"{meta_path}: missing (make one with `rlzero repertoire --domain DOMAIN`)")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except json.JSONDecodeError as err:
+            raise RepertoireError(f"{meta_path}: not JSON: {err}") from err
+        if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+            raise RepertoireError(f"{meta_path}: not a version {VERSION} repertoire")
+        if expected_domain is not None and meta.get("domain") != expected_domain:
+            raise RepertoireError(f"{meta_path}: a {meta.get('domain')} repertoire, not {expected_domain}")
+        if model_sha256 is not None and meta.get("model_sha256") != model_sha256:
+            raise RepertoireError(f"{meta_path}: made with another FB model than the one loaded; remake it with "
+                                  f"`rlzero repertoire --domain {meta.get('domain')}`")
+        if not table_path.is_file():
+            raise RepertoireError(f"{table_path}: missing")
+        if file_sha256(table_path) != meta["sha256"][TABLE_FILE]:
+            raise RepertoireError(f"{table_path}: checksum differs from {meta_path}; the file is damaged")
+        try:
+            t = load_file(str(table_path))
+        except (SafetensorError, OSError) as err:
+            raise RepertoireError(f"{table_path}: unreadable: {err}") from err
+        rest = {k: v for k, v in meta.items() if k not in ("format", "version", "domain", "rows", "families",
+                                                           "sha256")}
+        return cls(str(meta["domain"]), t["z"], t["stats"].astype(np.float32), t["family"].astype(np.int64),
+                   t["mean"], t["std"], rest)
+
+
+def propose(model: FBModel, sample: np.ndarray, windows: list[np.ndarray], cfg: RepertoireConfig,
+            match: Callable[[np.ndarray], np.ndarray], mean: np.ndarray, std: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Reward-free z's: random linear rewards of the normalised ``sample`` states (rho), then ``match`` of
+    each window. Returns (z, family)."""
+    rng = np.random.default_rng(cfg.seed)
+    x = torch.from_numpy(((sample - mean) / std).astype(np.float32))
+    b = torch.from_numpy(model.backward(sample.astype(np.float32)))
+    zs, family = [], []
+    for i in range(cfg.rewards):
+        w = rng.standard_normal(x.shape[1])
+        if i % 2:  # a sparse reward: a few dimensions of the state, each up or down
+            w *= np.isin(np.arange(len(w)), rng.choice(len(w), rng.integers(1, 4), replace=False))
+        zs.append(z_from_weighted_b(b, x @ torch.from_numpy(w.astype(np.float32))).numpy())
+        family.append(i % 2)
+    for w in windows:
+        zs.append(match(w))
+        family.append(2)
+    return np.stack(zs).astype(np.float32).reshape(-1, model.cfg.z_dim), np.array(family, np.int64)
+
+
+def observe(model: FBModel, z: np.ndarray, cfg: RepertoireConfig, mean: np.ndarray, std: np.ndarray,
+            progress: Callable[[int, int], None] | None = None) -> np.ndarray:
+    """(N, 2 state_dim): each z rolled out ``cfg.episodes`` times from seeded resets, its visited states after
+    ``cfg.skip`` steps described together."""
+    runs = np.repeat(np.arange(len(z)), cfg.episodes)
+    visited: list[list[np.ndarray]] = [[] for _ in z]
+    for first in range(0, len(runs), cfg.batch):
+        rows = runs[first : first + cfg.batch]
+        zb = z[rows]
+        out = rollout(model.domain, lambda s, zb=zb: model.act(s, zb), episodes=len(rows), seed=cfg.seed + first,
+                      steps=cfg.horizon)
+        for row, states in zip(rows, out.states[:, cfg.skip + 1 :]):
+            visited[row].append(states)
+        if progress is not None:
+            progress(min(first + cfg.batch, len(runs)), len(runs))
+    return np.stack([describe(np.concatenate(v), mean, std) for v in visited])
+
+
+def build_repertoire(model: FBModel, grounding_states: np.ndarray, grounding_episode: np.ndarray,
+                     grounding_z: np.ndarray, sample: np.ndarray, match: Callable[[np.ndarray], np.ndarray],
+                     cfg: RepertoireConfig = RepertoireConfig(), model_sha256: str = "",
+                     progress: Callable[[int, int], None] | None = None) -> Repertoire:
+    """Propose z's (random rewards over ``sample``, ``match`` of grounding windows, the grounding's own z's),
+    observe what each does, and keep both."""
+    states = np.asarray(grounding_states, np.float32)
+    mean, std = states.mean(0), states.std(0) + 1e-6
+    rng = np.random.default_rng(cfg.seed + 1)
+    episodes = [np.flatnonzero(grounding_episode == e) for e in np.unique(grounding_episode)]
+    episodes = [rows for rows in episodes if len(rows) >= cfg.window]
+    if cfg.windows and not episodes:
+        raise ValueError(f"no grounding episode holds a window of {cfg.window} rows")
+    windows = []
+    for _ in range(cfg.windows):
+        rows = episodes[rng.integers(len(episodes))]
+        start = rng.integers(len(rows) - cfg.window + 1)
+        windows.append(states[rows[start : start + cfg.window]])
+    z, family = propose(model, np.asarray(sample, np.float32), windows, cfg, match, mean, std)
+    z = np.concatenate([z, np.asarray(grounding_z, np.float32).reshape(-1, model.cfg.z_dim)])
+    family = np.concatenate([family, np.full(len(grounding_z), 3)])
+    stats = observe(model, z, cfg, mean, std, progress)
+    meta = {"config": asdict(cfg), "model_sha256": model_sha256,
+            "source": "rollouts of the FB model from seeded resets; no task reward"}
+    return Repertoire(model.domain, z, stats, family, mean, std, meta)

@@ -1,0 +1,88 @@
+"""The repertoire (imitation by retrieval of observed behaviour) on a tiny FB model built here."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from rlzero.evaluate.rollout import rollout
+from rlzero.imitate.repertoire import (FAMILIES, META_FILE, TABLE_FILE, Repertoire, RepertoireConfig, RepertoireError,
+                                       build_repertoire, describe)
+
+from test_grounding import tiny_model
+
+CFG = RepertoireConfig(rewards=4, windows=2, window=4, episodes=1, horizon=12, skip=4, batch=3, seed=5)
+
+
+@pytest.fixture(scope="module")
+def built():
+    model = tiny_model()
+    rng = np.random.default_rng(0)
+    states = rng.normal(size=(40, 24)).astype(np.float32)
+    episode = np.repeat([0, 1], 20)
+    grounding_z = model.sample_z(3)
+    table = build_repertoire(model, states, episode, grounding_z, states[:30], model.imitation_inference, CFG,
+                             model_sha256="abc")
+    return model, states, table
+
+
+def test_describe_is_the_normalised_mean_and_spread():
+    x = np.array([[1.0, 2.0], [3.0, 6.0]])
+    np.testing.assert_allclose(describe(x, np.array([1.0, 2.0]), np.array([2.0, 4.0])), [0.5, 0.5, 0.5, 0.5])
+    with pytest.raises(ValueError, match="at least 2 states"):
+        describe(x[:1], np.zeros(2), np.ones(2))
+
+
+def test_every_proposal_is_kept_with_its_family_and_unit_scale(built):
+    model, _, table = built
+    assert len(table) == CFG.rewards + CFG.windows + 3
+    assert table.family.tolist() == [0, 1, 0, 1, 2, 2, 3, 3, 3]
+    assert all(0 <= f < len(FAMILIES) for f in table.family)
+    np.testing.assert_allclose(np.linalg.norm(table.z[:6], axis=1), np.sqrt(model.cfg.z_dim), rtol=1e-4)
+    assert table.stats.shape == (len(table), 48) and np.isfinite(table.stats).all()
+    assert len(np.unique(table.z.round(4), axis=0)) == len(table), "proposals must differ"
+
+
+def test_a_rollout_of_a_rows_z_is_retrieved_as_that_row(built):
+    model, _, table = built
+    for row in (1, 4, 7):  # a sparse reward's z, a window's, a grounding z
+        # row i's rollout in the table is the (row)-th episode of its seeds: replay it and look it up
+        again = rollout("walker", lambda s, z=table.z[row]: model.act(s, z[None].repeat(len(s), 0)), episodes=1,
+                        seed=CFG.seed + row, steps=CFG.horizon)
+        rows, d = table.nearest(again.states[0, CFG.skip + 1 :], k=2)
+        assert rows[0] == row and d[0] < 1e-4 < d[1]
+        np.testing.assert_array_equal(table.z_for(again.states[0, CFG.skip + 1 :]), table.z[row])
+    with pytest.raises(ValueError, match="24 dimensions"):
+        table.nearest(np.zeros((5, 17), np.float32))
+
+
+def test_saved_tables_load_verified(built, tmp_path):
+    _, _, table = built
+    folder = table.save(tmp_path / "rep")
+    loaded = Repertoire.load(folder, "walker", model_sha256="abc")
+    np.testing.assert_array_equal(loaded.z, table.z)
+    np.testing.assert_allclose(loaded.stats, table.stats, atol=1e-2)  # stored in fp16
+    assert loaded.meta["config"]["rewards"] == CFG.rewards
+    with pytest.raises(RepertoireError, match="another FB model"):
+        Repertoire.load(folder, "walker", model_sha256="other")
+    with pytest.raises(RepertoireError, match="not cheetah"):
+        Repertoire.load(folder, "cheetah")
+    data = bytearray((folder / TABLE_FILE).read_bytes())
+    data[-3] ^= 0xFF
+    (folder / TABLE_FILE).write_bytes(bytes(data))
+    with pytest.raises(RepertoireError, match="damaged"):
+        Repertoire.load(folder)
+    (folder / META_FILE).write_text(json.dumps({"format": "something else"}))
+    with pytest.raises(RepertoireError, match="not a version 1 repertoire"):
+        Repertoire.load(folder)
+    with pytest.raises(RepertoireError, match="rlzero repertoire"):
+        Repertoire.load(tmp_path / "none")
+
+
+def test_bad_configs_are_refused():
+    with pytest.raises(ValueError, match="must exceed skip"):
+        RepertoireConfig(horizon=50, skip=50)
+    with pytest.raises(ValueError, match=">= 1"):
+        RepertoireConfig(episodes=0)
