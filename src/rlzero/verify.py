@@ -2,8 +2,8 @@
 
 Each kind of folder is known by the file that describes it: ``config.json`` beside ``model.safetensors``
 (FB models, video models, mappers, state encoders), ``grounding.json`` (grounding sets), ``captions.json``
-(caption libraries), ``repertoire.json`` (repertoires) and ``manifest.json`` (datasets). Each is loaded the way a request would load it,
-which verifies its checksums, so a damaged file is named before any work uses it.
+(caption libraries), ``repertoire.json`` (repertoires) and ``manifest.json`` (datasets). Each is loaded the way
+a request would load it, which verifies its checksums, so a damaged file is named before any work uses it.
 """
 
 from __future__ import annotations
