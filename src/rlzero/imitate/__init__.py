@@ -52,6 +52,15 @@ the closed form's 0.788 (stand 1.07 / 0.96, walk 0.71 / 0.70, run 0.80 / 0.71), 
 other three kept theirs, which were already the highest (cheetah matching 0.55, quadruped closed form 0.80,
 stickman kernel 0.84).
 
+Session 32 added the ``repertoire`` (:mod:`rlzero.imitate.repertoire`): z is looked up, not computed, as the
+reward-free z whose observed rollouts are described most like the clip's states. The rule, written before any
+rendered clip's number (dm_control's own 240x320 render through an mp4, ten clips per task): a domain takes it where
+it leads the default by 0.05 over its tasks, loses no task by more than 0.10 and answers within 1 s, and then does not
+lose on fresh clips. The stickman took it: 1.20 / 0.81 on stand / walk against the kernel's 1.26 / 0.53, held out
+1.15 / 0.84 against 1.19 / 0.52, in 0.1 s. Elsewhere it lost (walker 0.89 against matching's 0.92, cheetah 0.33
+against 0.58, quadruped 0.39 against the closed form's 0.76): the state encoder's errors move a clip's description
+as far as the distance between behaviours, and the table holds few good walkers.
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -65,7 +74,7 @@ METHODS = ("closed_form", "discriminator", "kernel", "matching", "repertoire", "
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "kernel", ("cheetah", "state-cnn"): "matching",
+MEASURED_METHODS = {("stickman", "state-cnn"): "repertoire", ("cheetah", "state-cnn"): "matching",
                     ("walker", "state-cnn"): "matching"}
 
 
