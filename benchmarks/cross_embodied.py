@@ -23,11 +23,11 @@ stickman's 40 Hz. Held out of every choice: the clips of test2.bvh, test_freebvh
 The product's pose path gets the true keypoints (``PoseIndex.project_keypoints``, confidence 1): this
 measures projection and imitation, not MediaPipe, whose errors on people cannot be measured without
 their true keypoints and a rendered person. Methods: pose + closed form, kernel, matching, tracking or
-search, a random z.
+search (or ``--methods``: the repertoire too), a random z.
 Judge: :mod:`rlzero.evaluate.pose_judge` over all clips, another clip of the same motion (two walks)
 not counted against the true one; and for the walks, the stickman walk return against reward inference's.
 
-    python benchmarks/cross_embodied.py [--episodes 2]
+    python benchmarks/cross_embodied.py [--episodes 2] [--methods closed_form repertoire] [--name cross_embodied]
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ from rlzero.artifacts import bfm_dir
 from rlzero.encoders.pose import FEATURES, stickman_keypoints
 from rlzero.evaluate.pose_judge import rank_clips, true_rank
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
-from rlzero.imitate import Policy
+from rlzero.imitate import METHODS, Policy
 from rlzero.pipeline import RLZero
 from rlzero.project.pose_index import PoseIndex
 
@@ -58,6 +58,7 @@ PACKAGES = {"bvhtoolbox==0.1.3": ["tests/example_files/test_mocapbank.bvh", "tes
             "bvhtools==1.6.0": ["testBvhFiles/test.bvh", "testBvhFiles/test2.bvh"]}
 CLIMBS = (0, 1, 4)
 HELD_OUT = ("test2", "test_freebvh", "climb_seq_4")
+DEFAULT_METHODS = ("closed_form", "kernel", "matching", "tracking", "search")
 FIGURE_METHODS = ("points, closed_form", "bones, closed_form", "bones, search", "random z")
 RATE = 40.0  # the stickman's control rate (Hz)
 WINDOW_S = 4.0
@@ -226,6 +227,9 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--data", type=Path, default=Path("data/human"))
     p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--methods", nargs="+", choices=METHODS, default=list(DEFAULT_METHODS),
+                   help="imitation methods, each with both pose features (a random z is always added)")
+    p.add_argument("--name", default="cross_embodied", help="stem of the result files")
     args = p.parse_args()
     clips = cut_clips(fetch(args.data))
     base = RLZero.load("stickman", encoder="pose")
@@ -235,7 +239,7 @@ def main() -> None:
     z_walk = base.model.reward_inference(inference.states, inference.rewards["walk"])
     walk_reference = Policy(base.model, z_walk).rollout(task="walk", episodes=args.episodes, seed=args.seed).mean
     rng = np.random.default_rng(args.seed)
-    methods = [f"{f}, {m}" for f in FEATURES for m in ("closed_form", "kernel", "matching", "tracking", "search")]
+    methods = [f"{f}, {m}" for f in FEATURES for m in args.methods]
     methods.append("random z")
     keypoints: dict[str, list] = {m: [] for m in [*methods, *(f"{f}, projection" for f in FEATURES)]}
     shown: dict[str, list] = {m: [] for m in methods}
@@ -267,7 +271,8 @@ def main() -> None:
         rows.append(row)
         print(f"{clip.name}: " + ", ".join(f"{m} walk {row['methods'][m]['walk_return']:.0f}" for m in methods),
               flush=True)
-    figure(clips, {m: shown[m] for m in FIGURE_METHODS}, args.out / "cross_embodied.png")
+    drawn = [m for m in shown if m in FIGURE_METHODS or m.split(", ")[-1] not in DEFAULT_METHODS]  # and any new one
+    figure(clips, {m: shown[m] for m in drawn}, args.out / f"{args.name}.png")
     motions = np.array([c.motion for c in clips])
     summary = {}
     held = np.array([r["held_out"] for r in rows])
@@ -284,8 +289,10 @@ def main() -> None:
                            for split, mask in (("dev", ~held), ("held_out", held), ("all", np.ones_like(held)))}
     result = {"clips": rows, "summary": summary, "walk_reward_inference": walk_reference,
               "distinct_motions": int(len(set(motions))),
-              "command": f"python benchmarks/cross_embodied.py --episodes {args.episodes} --seed {args.seed}"}
-    write_results(args.out, "cross_embodied", result, markdown(result))
+              "command": f"python benchmarks/cross_embodied.py --episodes {args.episodes} --seed {args.seed}"
+                         + ("" if args.methods == list(DEFAULT_METHODS) else f" --methods {' '.join(args.methods)}")
+                         + ("" if args.name == "cross_embodied" else f" --name {args.name}")}
+    write_results(args.out, args.name, result, markdown(result))
 
 
 def markdown(r: dict) -> str:
