@@ -1,7 +1,8 @@
-"""Atomic file writes and the ``config.json`` + ``model.safetensors`` folder every saved model uses.
+"""Atomic file writes, the ``config.json`` + ``model.safetensors`` folder every saved model uses, and the
+json + one safetensors table folder of the tables models are used with (grounding sets, repertoires).
 
-One place for both, so that every artefact (datasets' manifests, indexes, videos, FB models, video
-models, latent mappers) is either fully written or not there at all, and every model folder fails to
+One place for all of them, so that every artefact (datasets' manifests, indexes, videos, FB models, video
+models, latent mappers, tables) is either fully written or not there at all, and every folder fails to
 load with the same kind of message: the file at fault and what is wrong with it.
 """
 
@@ -97,6 +98,52 @@ def file_sha256(path: str | os.PathLike) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+#: keys every table's json holds, and that its loader does not hand back as the table's own metadata
+TABLE_KEYS = ("format", "version", "domain", "rows", "sha256")
+
+
+def save_table_folder(folder: str | os.PathLike, meta_file: str, table_file: str,
+                      tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> Path:
+    """Write the table, then the json naming its format and sha256 (a json always has its table)."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    save_tensors(out / table_file, tensors)
+    atomic_write_text(out / meta_file, json.dumps({**meta, "sha256": {table_file: file_sha256(out / table_file)}},
+                                                  indent=2))
+    return out
+
+
+def read_table_folder(folder: str | os.PathLike, meta_file: str, table_file: str, *, fmt: str, version: int,
+                      what: str, hint: str, error: type[Exception], expected_domain: str | None = None
+                      ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The json and the tensors of a table folder, each checked: present, the json of ``fmt`` at ``version``
+    and of ``expected_domain``, the table's sha256 the one recorded. Every problem raises ``error`` naming the
+    file; a missing json says how one is made (``hint``)."""
+    from safetensors import SafetensorError
+    from safetensors.numpy import load_file
+
+    root = Path(folder)
+    meta_path, table_path = root / meta_file, root / table_file
+    if not meta_path.is_file():
+        raise error(f"{meta_path}: missing ({hint})")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except json.JSONDecodeError as err:
+        raise error(f"{meta_path}: not JSON: {err}") from err
+    if not isinstance(meta, dict) or meta.get("format") != fmt or meta.get("version") != version:
+        raise error(f"{meta_path}: not a version {version} {what}")
+    if expected_domain is not None and meta.get("domain") != expected_domain:
+        raise error(f"{meta_path}: a {meta.get('domain')} {what}, not {expected_domain}")
+    if not table_path.is_file():
+        raise error(f"{table_path}: missing")
+    if file_sha256(table_path) != (meta.get("sha256") or {}).get(table_file):
+        raise error(f"{table_path}: checksum differs from {meta_path}; the file is damaged")
+    try:
+        return meta, load_file(str(table_path))
+    except (SafetensorError, OSError) as err:
+        raise error(f"{table_path}: unreadable: {err}") from err
 
 
 def save_model_folder(folder: str | os.PathLike, meta: dict[str, Any], module: nn.Module) -> Path:

@@ -19,20 +19,17 @@ table look-up, with no simulation and no gradient at request time.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors import SafetensorError
-from safetensors.numpy import load_file
 
 from ..bfm import FBModel
 from ..bfm.model import z_from_weighted_b
 from ..evaluate.rollout import rollout
-from ..files import atomic_write_text, file_sha256, save_tensors
+from ..files import TABLE_KEYS, read_table_folder, save_table_folder
 
 FORMAT, VERSION = "rlzero.repertoire", 1
 TABLE_FILE, META_FILE = "repertoire.safetensors", "repertoire.json"
@@ -98,46 +95,25 @@ class Repertoire:
         return self.z[self.nearest(states)[0][0]].copy()
 
     def save(self, folder: str | Path) -> Path:
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        save_tensors(folder / TABLE_FILE, {"z": self.z.astype(np.float32), "stats": self.stats.astype(np.float16),
-                                           "family": self.family.astype(np.int8),
-                                           "mean": self.mean.astype(np.float32), "std": self.std.astype(np.float32)})
-        meta = {"format": FORMAT, "version": VERSION, "domain": self.domain, "rows": len(self),
-                "families": list(FAMILIES), "sha256": {TABLE_FILE: file_sha256(folder / TABLE_FILE)}, **self.meta}
-        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=2))
-        return folder
+        return save_table_folder(folder, META_FILE, TABLE_FILE, {
+            "z": self.z.astype(np.float32), "stats": self.stats.astype(np.float16),
+            "family": self.family.astype(np.int8), "mean": self.mean.astype(np.float32),
+            "std": self.std.astype(np.float32)},
+            {"format": FORMAT, "version": VERSION, "domain": self.domain, "rows": len(self), "families": list(FAMILIES),
+             **self.meta})
 
     @classmethod
     def load(cls, folder: str | Path, expected_domain: str | None = None,
              model_sha256: str | None = None) -> Repertoire:
         """Open a saved repertoire; its table must match the checksum its json records and, where
         ``model_sha256`` is given, it must have been made with that model's weights."""
-        folder = Path(folder)
-        meta_path, table_path = folder / META_FILE, folder / TABLE_FILE
-        if not meta_path.is_file():
-            raise RepertoireError(f"{meta_path}: missing (make one with `rlzero repertoire --domain DOMAIN`)")
-        try:
-            meta = json.loads(meta_path.read_text())
-        except json.JSONDecodeError as err:
-            raise RepertoireError(f"{meta_path}: not JSON: {err}") from err
-        if meta.get("format") != FORMAT or meta.get("version") != VERSION:
-            raise RepertoireError(f"{meta_path}: not a version {VERSION} repertoire")
-        if expected_domain is not None and meta.get("domain") != expected_domain:
-            raise RepertoireError(f"{meta_path}: a {meta.get('domain')} repertoire, not {expected_domain}")
+        meta, t = read_table_folder(folder, META_FILE, TABLE_FILE, fmt=FORMAT, version=VERSION, what="repertoire",
+                                    hint="make one with `rlzero repertoire --domain DOMAIN`", error=RepertoireError,
+                                    expected_domain=expected_domain)
         if model_sha256 is not None and meta.get("model_sha256") != model_sha256:
-            raise RepertoireError(f"{meta_path}: made with another FB model than the one loaded; remake it with "
-                                  f"`rlzero repertoire --domain {meta.get('domain')}`")
-        if not table_path.is_file():
-            raise RepertoireError(f"{table_path}: missing")
-        if file_sha256(table_path) != meta["sha256"][TABLE_FILE]:
-            raise RepertoireError(f"{table_path}: checksum differs from {meta_path}; the file is damaged")
-        try:
-            t = load_file(str(table_path))
-        except (SafetensorError, OSError) as err:
-            raise RepertoireError(f"{table_path}: unreadable: {err}") from err
-        rest = {k: v for k, v in meta.items() if k not in ("format", "version", "domain", "rows", "families",
-                                                           "sha256")}
+            raise RepertoireError(f"{Path(folder) / META_FILE}: made with another FB model than the one loaded; remake "
+                                  f"it with `rlzero repertoire --domain {meta.get('domain')}`")
+        rest = {k: v for k, v in meta.items() if k not in (*TABLE_KEYS, "families")}
         return cls(str(meta["domain"]), t["z"], t["stats"].astype(np.float32), t["family"].astype(np.int64),
                    t["mean"], t["std"], rest)
 

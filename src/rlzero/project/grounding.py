@@ -26,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors import SafetensorError
 from safetensors.numpy import load_file
 
 from ..bfm import FBModel
@@ -34,7 +33,7 @@ from ..data.balance import cluster_balanced_weights
 from ..encoders.state_cnn import StateEncoder
 from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
 from ..envs import get_domain, make
-from ..files import atomic_write_text, file_sha256, save_tensors
+from ..files import TABLE_KEYS, atomic_write_text, file_sha256, read_table_folder, save_table_folder, save_tensors
 
 GROUNDING_FORMAT = "rlzero-grounding"
 GROUNDING_VERSION = 1
@@ -174,44 +173,21 @@ class GroundingSet:
                    rollouts.episode[keep], rollouts.step[keep], rollouts.segment[keep], rollouts.z, meta)
 
     def save(self, folder: str | Path) -> Path:
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        save_tensors(folder / STATES_FILE, {"states": self.states.astype(np.float16),
-                                            "qpos": self.qpos.astype(np.float16),
-                                            "episode": self.episode.astype(np.int32),
-                                            "step": self.step.astype(np.int16),
-                                            "segment": self.segment.astype(np.int32),
-                                            "z": self.z.astype(np.float16)})
-        meta = {"format": GROUNDING_FORMAT, "version": GROUNDING_VERSION, "domain": self.domain,
-                "rows": len(self), "sha256": {STATES_FILE: file_sha256(folder / STATES_FILE)}, **self.meta}
-        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=2))
-        return folder
+        return save_table_folder(folder, META_FILE, STATES_FILE, {
+            "states": self.states.astype(np.float16), "qpos": self.qpos.astype(np.float16),
+            "episode": self.episode.astype(np.int32), "step": self.step.astype(np.int16),
+            "segment": self.segment.astype(np.int32), "z": self.z.astype(np.float16)},
+            {"format": GROUNDING_FORMAT, "version": GROUNDING_VERSION, "domain": self.domain, "rows": len(self),
+             **self.meta})
 
     @classmethod
     def load(cls, folder: str | Path, expected_domain: str | None = None) -> GroundingSet:
         """Open a saved set; its weights file must match the checksum its json records."""
-        folder = Path(folder)
-        meta_path, states_path = folder / META_FILE, folder / STATES_FILE
-        if not meta_path.is_file():
-            raise GroundingError(f"{meta_path}: missing (make a set with `rlzero ground --domain DOMAIN`)")
-        try:
-            meta = json.loads(meta_path.read_text())
-        except json.JSONDecodeError as err:
-            raise GroundingError(f"{meta_path}: not JSON: {err}") from err
-        if meta.get("format") != GROUNDING_FORMAT or meta.get("version") != GROUNDING_VERSION:
-            raise GroundingError(f"{meta_path}: not a version {GROUNDING_VERSION} grounding set")
-        if expected_domain is not None and meta.get("domain") != expected_domain:
-            raise GroundingError(f"{meta_path}: a {meta.get('domain')} set, not {expected_domain}")
-        if not states_path.is_file():
-            raise GroundingError(f"{states_path}: missing")
-        if file_sha256(states_path) != meta["sha256"][STATES_FILE]:
-            raise GroundingError(f"{states_path}: checksum differs from {meta_path}; the file is damaged")
-        try:
-            t = load_file(str(states_path))
-        except (SafetensorError, OSError) as err:
-            raise GroundingError(f"{states_path}: unreadable: {err}") from err
+        meta, t = read_table_folder(folder, META_FILE, STATES_FILE, fmt=GROUNDING_FORMAT, version=GROUNDING_VERSION,
+                                    what="grounding set", hint="make a set with `rlzero ground --domain DOMAIN`",
+                                    error=GroundingError, expected_domain=expected_domain)
         domain = str(meta["domain"])
-        meta = {k: v for k, v in meta.items() if k not in ("format", "version", "domain", "rows", "sha256")}
+        meta = {k: v for k, v in meta.items() if k not in TABLE_KEYS}
         return cls(domain, t["states"].astype(np.float32), t["qpos"].astype(np.float32), t["episode"],
                    t["step"].astype(np.int32), t["segment"], t["z"].astype(np.float32), meta)
 
