@@ -53,7 +53,6 @@ def test_a_rollout_of_a_rows_z_is_retrieved_as_that_row(built):
                         seed=CFG.seed + row, steps=CFG.horizon)
         rows, d = table.nearest(again.states[0, CFG.skip + 1 :], k=2)
         assert rows[0] == row and d[0] < 1e-4 < d[1]
-        np.testing.assert_array_equal(table.z_for(again.states[0, CFG.skip + 1 :]), table.z[row])
     with pytest.raises(ValueError, match="24 dimensions"):
         table.nearest(np.zeros((5, 17), np.float32))
 

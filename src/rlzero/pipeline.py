@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -223,8 +224,9 @@ class RLZero:
             z = self.matching_sample().z(self.model, projection.states, self.matching)
             return Policy(self.model, z), {"method": method, "starts": self.matching.starts}
         if method == "repertoire":
-            rows, distances = self.repertoire().nearest(projection.states)
-            return Policy(self.model, self.repertoire().z[rows[0]].copy()), {
+            table = self.repertoire()
+            rows, distances = table.nearest(projection.states)
+            return Policy(self.model, table.z[rows[0]].copy()), {
                 "method": method, "row": int(rows[0]), "distance": round(float(distances[0]), 3)}
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
@@ -262,13 +264,17 @@ class RLZero:
                 raise ArtefactError(str(exc)) from exc
         return self._repertoire
 
-    def build_repertoire(self, cfg: RepertoireConfig = RepertoireConfig(), progress=None) -> Repertoire:
+    def build_repertoire(self, cfg: RepertoireConfig = RepertoireConfig(),
+                         progress: Callable[[int, int], None] | None = None) -> Repertoire:
         """Propose reward-free z's for this model and observe each in the simulator (offline; minutes)."""
         grounding = getattr(self.projector, "grounding", None)
         if grounding is None:
             raise ArtefactError("a repertoire is built from the grounding set; load the pipeline with its default "
                                 "encoder")
-        match = lambda states: self.matching_sample().z(self.model, states, self.matching)  # noqa: E731
+
+        def match(states: np.ndarray) -> np.ndarray:
+            return self.matching_sample().z(self.model, states, self.matching)
+
         return build_repertoire(self.model, grounding.states, grounding.episode, grounding.z, self.dataset_states,
                                 match, cfg, self.model.sha256, progress)
 

@@ -171,9 +171,9 @@ class Domain:
     _compiled: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def physics(self):
-        """A fresh physics of this domain. MuJoCo compiles the XML once per process (0.13 s on walker) and
-        each env gets its own copy of the compiled model (0.015 s): a rollout of 64 episodes spent 7 of its
-        10 s compiling. The copy is what the XML gives, so episodes are the same bit for bit."""
+        """A fresh physics of this domain. MuJoCo compiles the XML once per process (80-110 ms) and each env
+        gets its own copy of the compiled model (9-11 ms; ``benchmarks/results/env_build.md``): a rollout of 64
+        episodes had spent 5-7 s compiling. The copy is what the XML gives, so episodes are the same bit for bit."""
         if "physics" not in self._compiled:
             self._compiled["physics"] = self.make_physics()
         prototype = self._compiled["physics"]

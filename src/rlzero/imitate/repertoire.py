@@ -91,9 +91,6 @@ class Repertoire:
         rows = np.argsort(d, kind="stable")[:k]
         return rows, d[rows]
 
-    def z_for(self, states: np.ndarray) -> np.ndarray:
-        return self.z[self.nearest(states)[0][0]].copy()
-
     def save(self, folder: str | Path) -> Path:
         return save_table_folder(folder, META_FILE, TABLE_FILE, {
             "z": self.z.astype(np.float32), "stats": self.stats.astype(np.float16),
