@@ -107,10 +107,10 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
 
 def test_the_repertoire_is_built_by_the_cli_and_retrieved_from_by_a_request(artefacts, monkeypatch):
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
-    with pytest.raises(ArtefactError, match="rlzero repertoire --domain walker"):
+    with pytest.raises(ArtefactError, match="rlzero repertoire --domain walker --publish"):
         RLZero.load("walker").from_video(artefacts / "clip.mp4", method="repertoire")
     r = _cli("repertoire", "--domain", "walker", "--rewards", "4", "--windows", "2", "--episodes", "1", "--horizon",
-             "12", "--skip", "4", env={"RLZERO_ARTIFACTS": str(artefacts)})
+             "12", "--skip", "4", "--publish", env={"RLZERO_ARTIFACTS": str(artefacts)})
     assert r.returncode == 0, r.stderr
     rz = RLZero.load("walker")
     assert f"{4 + 2 + len(rz.projector.grounding.z)} behaviours" in r.stdout  # rewards, windows, grounding z's
@@ -120,6 +120,8 @@ def test_the_repertoire_is_built_by_the_cli_and_retrieved_from_by_a_request(arte
     np.testing.assert_array_equal(result.z, rz.repertoire().z[rows[0]])
     bad = _cli("repertoire", "--domain", "walker", "--horizon", "10", "--skip", "10")
     assert bad.returncode != 0 and "must exceed skip" in bad.stderr
+    both = _cli("repertoire", "--domain", "walker", "--out", "x", "--publish")
+    assert both.returncode != 0 and "not both" in both.stderr
     from rlzero.verify import verify
 
     checked = {folder.name: (what, error) for folder, what, error in verify(artefacts / "walker")}

@@ -77,7 +77,7 @@ def repertoire_dir(domain: str) -> Path:
 
 def missing_repertoire_message(domain: str) -> str:
     return (f"no repertoire for {domain} at {repertoire_dir(domain)}; make it with "
-            f"`rlzero repertoire --domain {domain}` (rollouts of the FB model, 10-25 minutes on one core)")
+            f"`rlzero repertoire --domain {domain} --publish` (rollouts of the FB model, 10-25 minutes on one core)")
 
 
 def language_dir(domain: str) -> Path:

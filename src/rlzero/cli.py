@@ -381,7 +381,8 @@ def imitate(
 @app.command()
 def repertoire(
     domain: str = typer.Option(..., help="walker, cheetah, quadruped or stickman"),
-    out: Path = typer.Option(None, help="folder to write (default: artifacts/<domain>/repertoire)"),
+    out: Path = typer.Option(None, help="folder to write (default runs/repertoire/<domain>)"),
+    publish: bool = typer.Option(False, help="write it to artifacts/<domain>/repertoire instead"),
     rewards: int = typer.Option(768, help="z's of random linear state rewards (every second one sparse)"),
     windows: int = typer.Option(256, help="z's that distribution-match a window of the grounding rollouts"),
     episodes: int = typer.Option(2, help="rollouts per z, from different seeded resets"),
@@ -397,6 +398,8 @@ def repertoire(
     from .pipeline import ArtefactError, RLZero
 
     check_domain(domain)
+    if out is not None and publish:
+        fail("give --out or --publish, not both")
     try:
         cfg = RepertoireConfig(rewards=rewards, windows=windows, episodes=episodes, horizon=horizon, skip=skip,
                                seed=seed)
@@ -409,7 +412,7 @@ def repertoire(
             f"{domain}: {done}/{total} rollouts, {time.perf_counter() - start:.0f} s", err=True))
     except (ArtefactError, ValueError) as exc:
         fail(str(exc))
-    folder = table.save(out or repertoire_dir(domain))
+    folder = table.save(repertoire_dir(domain) if publish else out or Path("runs/repertoire") / domain)
     typer.echo(f"{domain}: {len(table)} behaviours in {time.perf_counter() - start:.0f} s -> {folder}")
 
 

@@ -105,11 +105,11 @@ class Repertoire:
         """Open a saved repertoire; its table must match the checksum its json records and, where
         ``model_sha256`` is given, it must have been made with that model's weights."""
         meta, t = read_table_folder(folder, META_FILE, TABLE_FILE, fmt=FORMAT, version=VERSION, what="repertoire",
-                                    hint="make one with `rlzero repertoire --domain DOMAIN`", error=RepertoireError,
-                                    expected_domain=expected_domain)
+                                    hint="make one with `rlzero repertoire --domain DOMAIN --publish`",
+                                    error=RepertoireError, expected_domain=expected_domain)
         if model_sha256 is not None and meta.get("model_sha256") != model_sha256:
             raise RepertoireError(f"{Path(folder) / META_FILE}: made with another FB model than the one loaded; remake "
-                                  f"it with `rlzero repertoire --domain {meta.get('domain')}`")
+                                  f"it with `rlzero repertoire --domain {meta.get('domain')} --publish`")
         rest = {k: v for k, v in meta.items() if k not in (*TABLE_KEYS, "families")}
         return cls(str(meta["domain"]), t["z"], t["stats"].astype(np.float32), t["family"].astype(np.int64),
                    t["mean"], t["std"], rest)
