@@ -70,11 +70,8 @@ def clip_frames(domain: str, physics: np.ndarray, condition: str, hold: bool = F
     size, fast = CONDITIONS[condition]
     if condition.startswith("dmc-"):
         env = renderer(domain, fast_rendering=False)
-        frames = []
-        for state in physics:
-            env.set_physics_state(state)
-            frames.append(env.physics.render(size, DMC_WIDTH, camera_id=env.spec.camera_id))
-        frames = np.stack(frames)
+        frames = np.stack(env.map_physics(physics, lambda: env.physics.render(size, DMC_WIDTH,
+                                                                              camera_id=env.spec.camera_id)))
     else:
         frames = render_physics(domain, physics, size, fast)
     if hold:
