@@ -19,7 +19,7 @@ from rlzero.bfm.agent import FBAgent, fb_loss, frozen, offdiag_mask, ortho_loss,
 from rlzero.bfm.discriminator import discriminator_imitation_inference
 from rlzero.bfm.model import z_from_weighted_b
 from rlzero.bfm.networks import project_z
-from rlzero.bfm.trainer import Transitions, check_warm_start, export_checkpoint, train
+from rlzero.bfm.trainer import Transitions, UniformSampler, check_warm_start, export_checkpoint, train
 
 # Tiny networks: a second thread only adds synchronisation, and on a shared 2-core machine it makes
 # OpenMP spin against the other jobs (10x slower); one thread keeps the suite fast and steady.
@@ -249,7 +249,8 @@ def test_presets():
 def test_agent_update_moves_online_and_target(bf16):
     cfg = tiny_config(bf16=bf16)
     agent = FBAgent(cfg, seed=0)
-    batch = {k: torch.as_tensor(v[: cfg.batch_size]) for k, v in vars(random_transitions()).items()}
+    data = random_transitions()
+    batch = {k: torch.as_tensor(getattr(data, k)[: cfg.batch_size]) for k in ("state", "action", "next_state")}
     before = {k: v.clone() for k, v in agent.model.state_dict().items()}
     target_before = [p.clone() for p in agent.target_forward.parameters()]
     metrics = agent.update(batch)
@@ -260,6 +261,64 @@ def test_agent_update_moves_online_and_target(bf16):
     online = list(agent.model.forward_map.parameters())
     for t0, t1, p in zip(target_before, agent.target_forward.parameters(), online):
         torch.testing.assert_close(t1, 0.99 * t0 + 0.01 * p)
+
+
+def test_window_samples_are_consecutive_next_states_inside_one_episode():
+    data = random_transitions(n=500)
+    data.episode_length = 50
+    sampler = UniformSampler(data, batch_size=16, seed=0, windows=64, window=10)
+    windows = sampler.sample()["window_next_state"]
+    assert windows.shape == (64, 10, OBS)
+    rows = {tuple(r): i for i, r in enumerate(data.next_state.round(5).tolist())}
+    starts = set()
+    for w in windows.numpy().round(5).tolist():
+        idx = [rows[tuple(r)] for r in w]
+        assert idx == list(range(idx[0], idx[0] + 10)) and idx[0] // 50 == idx[-1] // 50, idx
+        starts.add(idx[0])
+    assert len(starts) > 32  # drawn, not one fixed window
+    with pytest.raises(ValueError, match="whole episodes"):
+        UniformSampler(random_transitions(), batch_size=16, windows=4, window=10)
+    with pytest.raises(ValueError, match="does not fit"):
+        UniformSampler(data, batch_size=16, windows=4, window=51)
+    with pytest.raises(ValueError, match="not whole episodes"):
+        Transitions(data.state[:499], data.action[:499], data.next_state[:499], episode_length=50)
+
+
+def test_window_z_is_the_projected_mean_of_b_and_takes_the_first_rows():
+    cfg = tiny_config(z_window_ratio=0.25, z_window=5)
+    agent = FBAgent(cfg, seed=0)
+    data = random_transitions(n=500)
+    data.episode_length = 50
+    windows = UniformSampler(data, cfg.batch_size, windows=8, window=5).sample()["window_next_state"]
+    b = agent.model.backward_map(agent.model.obs_normalizer(windows.reshape(-1, OBS))).reshape(8, 5, -1)
+    torch.testing.assert_close(agent.window_z(windows), project_z(b.mean(1)))
+    expected = agent.window_z(windows)
+    np.testing.assert_allclose(expected.norm(dim=-1).numpy(), math.sqrt(cfg.z_dim), rtol=1e-5)
+    seen: list[torch.Tensor] = []
+    embed = agent.model.forward_map.embed_sz
+    agent.model.forward_map.embed_sz = lambda obs, z: (seen.append(z), embed(obs, z))[1]
+    agent.update({**UniformSampler(data, cfg.batch_size).sample(), "window_next_state": windows})
+    torch.testing.assert_close(seen[0][:8], expected)  # the window z's train F and the actor ...
+    assert seen[0].shape[0] == cfg.batch_size and not torch.allclose(seen[0][8:16], expected)  # ... beside the rest
+
+
+def test_trainer_with_window_z_resumes_exactly(tmp_path):
+    cfg = tiny_config(num_steps=20, z_window_ratio=0.25, z_window=5)
+    data = random_transitions()
+    data.episode_length = 50
+    kw = dict(domain="toy", seed=3, checkpoint_every=10, progress=False)
+    reference = train(cfg, data, tmp_path / "ref", **kw)
+    train(cfg, data, tmp_path / "run", steps=10, **kw)
+    resumed = train(cfg, data, tmp_path / "run", **kw)
+    for (k, a), b in zip(reference.state_dict().items(), resumed.state_dict().values()):
+        torch.testing.assert_close(a, b, rtol=0, atol=0, msg=k)
+    plain = train(tiny_config(num_steps=20), data, tmp_path / "plain", **kw)
+    plain.provenance = {"steps": 20}
+    warm = train(tiny_config(num_steps=30, z_window_ratio=0.25, z_window=5), data, tmp_path / "warm", init=plain, **kw)
+    assert warm.provenance["data"][-1]["changed"] == {"z_window_ratio": [0.0, 0.25], "z_window": [32, 5]}
+    assert not torch.equal(plain.state_dict()["actor.trunk.2.weight"], reference.state_dict()["actor.trunk.2.weight"])
+    with pytest.raises(ValueError, match="whole episodes"):
+        train(cfg, random_transitions(), tmp_path / "unordered", **kw)
 
 
 def test_actor_q_through_frozen_f_only_reaches_the_actor():
@@ -433,6 +492,8 @@ def test_warm_start_may_change_the_optimiser_but_not_the_networks():
     init.provenance = {"steps": 10}
     # Adam starts fresh on a warm start, so its learning rates are free to change
     assert check_warm_start(tiny_config(lr_f_b=1e-4, lr_actor=1e-4), init, "toy", steps=20) == 10
+    # ... and so is how training z's are drawn
+    assert check_warm_start(tiny_config(z_window_ratio=0.25, z_window=16), init, "toy", steps=20) == 10
     for changed in [{"z_dim": 4}, {"discount": 0.9}, {"obs_norm": not init.cfg.obs_norm}]:
         with pytest.raises(ValueError, match=f"different config.*{next(iter(changed))}"):
             check_warm_start(tiny_config(**changed), init, "toy", steps=20)

@@ -227,6 +227,10 @@ def train(
         config = make_preset(preset, manifest.state_dim, manifest.action_dim, **fields)
     except (ValueError, TypeError) as exc:
         fail(str(exc))
+    lengths = sorted({d.manifest.episode_length for d in datasets})
+    episode_length = lengths[0] if len(lengths) == 1 else 0  # window z's need whole episodes of one length
+    if config.z_window_ratio and not episode_length:
+        fail(f"--set z_window_ratio needs datasets of one episode length, got lengths {lengths}")
     keys = ("state", "action", "next_state")
     parts = [d.load(keys=keys) for d in datasets]
     data = parts[0] if len(parts) == 1 else {k: np.concatenate([part[k] for part in parts]) for k in keys}
@@ -251,9 +255,9 @@ def train(
         return {t: zero_shot(model, inference, t, episodes=eval_episodes, seed=10_000).mean
                 for t in inference.rewards}
 
-    run(config, Transitions(data["state"], data["action"], data["next_state"]), out, domain=domain,
-        seed=seed, steps=steps, checkpoint_every=checkpoint_every, progress=not quiet,
-        eval_fn=evaluate if eval_every else None, eval_every=eval_every or None,
+    transitions = Transitions(data["state"], data["action"], data["next_state"], episode_length)
+    run(config, transitions, out, domain=domain, seed=seed, steps=steps, checkpoint_every=checkpoint_every,
+        progress=not quiet, eval_fn=evaluate if eval_every else None, eval_every=eval_every or None,
         datasets=[d.describe() for d in datasets], init=start_from)
     if publish:
         _publish_run(out, domain)

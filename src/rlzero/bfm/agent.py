@@ -137,8 +137,14 @@ class FBAgent:
         use_b = torch.rand(n, 1, generator=self.generator) < self.cfg.z_from_b_ratio
         return torch.where(use_b, from_b, gauss)
 
+    @torch.no_grad()
+    def window_z(self, windows: torch.Tensor) -> torch.Tensor:
+        """B averaged over each window of next-states ``(n, length, obs)``, projected to the sphere."""
+        return project_z(self.model.backward_map(self.model.obs_normalizer(windows)).float().mean(1))
+
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
-        """One gradient step on a batch with keys ``state``, ``action``, ``next_state``."""
+        """One gradient step on a batch with keys ``state``, ``action``, ``next_state`` (and optionally
+        ``window_next_state``, whose window z's take the batch's first rows)."""
         cfg, model = self.cfg, self.model
         obs = model.obs_normalizer(batch["state"])
         next_obs = model.obs_normalizer(batch["next_state"])
@@ -147,6 +153,8 @@ class FBAgent:
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):
             b_next = model.backward_map(next_obs)
             z = self.sample_z(b_next.detach())
+            if "window_next_state" in batch:
+                z = torch.cat([self.window_z(batch["window_next_state"]), z[batch["window_next_state"].shape[0]:]])
             with torch.no_grad():
                 next_action = model.actor.sample(
                     next_obs, z, cfg.actor_noise_std, cfg.actor_noise_clip, self.generator

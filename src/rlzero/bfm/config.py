@@ -27,6 +27,11 @@ class FBConfig(Config):
     The target uses the mean, as Meta Motivo does: the minimum, taken entry-wise over the whole
     successor-measure matrix, compounds through ~1/(1 - discount) backups; on walker it drove the mean
     target M from -2 to -68 over 10k steps, where the true mean is positive.
+
+    Training z's: a share ``z_window_ratio`` of each batch is B averaged over ``z_window`` consecutive
+    next-states of one episode (projected to the sphere), the z imitation asks for when it encodes a clip;
+    Meta Motivo's tracking prior draws its z's so. Of the rest, ``z_from_b_ratio`` are B of a single
+    next-state (a goal) and the others uniform on the sphere.
     """
 
     obs_dim: int
@@ -48,6 +53,8 @@ class FBConfig(Config):
     actor_noise_clip: float = 0.3
     ortho_coef: float = 1.0
     z_from_b_ratio: float = 0.5
+    z_window_ratio: float = 0.0
+    z_window: int = 32
     num_steps: int = 2_000_000
     bf16: bool = False
     fb_pessimism: float = 0.0
@@ -65,6 +72,10 @@ class FBConfig(Config):
             raise ValueError("num_f_heads must be >= 1")
         if not 0.0 <= self.z_from_b_ratio <= 1.0:
             raise ValueError("z_from_b_ratio must lie in [0, 1]")
+        if not 0.0 <= self.z_window_ratio <= 1.0:
+            raise ValueError("z_window_ratio must lie in [0, 1]")
+        if self.z_window < 1:
+            raise ValueError("z_window must be >= 1 (next-states per window)")
         if not 0.0 <= self.target_momentum <= 1.0:
             raise ValueError("target_momentum must lie in [0, 1]")
 

@@ -8,8 +8,8 @@ A run can also start from a published inference model (``init``) when its checkp
 fresh machine where only the committed model survives. That is a warm start, not a resume: networks and
 observation normaliser are the model's, the targets are copies of them, and Adam and the RNGs start
 fresh; the model's provenance says so. Because Adam starts fresh, a warm start may change the
-optimiser's settings (``OPTIMISER_FIELDS``); every field that shapes the networks or what F and B mean must
-match.
+optimiser's settings, and how training z's are drawn (``WARM_START_FREE_FIELDS``); every field that shapes
+the networks or what F and B mean must match.
 """
 
 from __future__ import annotations
@@ -41,11 +41,16 @@ EvalFn = Callable[[FBModel, int], dict[str, float]]
 
 @dataclass
 class Transitions:
-    """Reward-free transitions (s, a, s') as float32 arrays with a shared first dimension."""
+    """Reward-free transitions (s, a, s') as float32 arrays with a shared first dimension.
+
+    ``episode_length`` > 0 says the rows are whole episodes of that length back to back, which window z's
+    (``FBConfig.z_window_ratio``) need; 0 says nothing is known of their order.
+    """
 
     state: np.ndarray
     action: np.ndarray
     next_state: np.ndarray
+    episode_length: int = 0
 
     def __post_init__(self) -> None:
         self.state = np.ascontiguousarray(self.state, dtype=np.float32)
@@ -58,17 +63,28 @@ class Transitions:
             )
         if self.state.shape != self.next_state.shape:
             raise ValueError(f"state {self.state.shape} and next_state {self.next_state.shape} shapes differ")
+        if self.episode_length < 0 or (self.episode_length and n % self.episode_length):
+            raise ValueError(f"{n} transitions are not whole episodes of length {self.episode_length}")
 
     def __len__(self) -> int:
         return self.state.shape[0]
 
 
 class UniformSampler:
-    """Uniform minibatches with replacement; the tensors share memory with the numpy arrays (no copy)."""
+    """Uniform minibatches with replacement; the tensors share memory with the numpy arrays (no copy).
 
-    def __init__(self, transitions: Transitions, batch_size: int, seed: int = 0) -> None:
+    With ``windows`` > 0 each batch also holds ``window_next_state``: that many runs of ``window``
+    consecutive next-states, each inside one episode, their starts uniform over the places they fit.
+    """
+
+    def __init__(self, transitions: Transitions, batch_size: int, seed: int = 0, *, windows: int = 0,
+                 window: int = 1) -> None:
         if len(transitions) == 0:
             raise ValueError("no transitions to sample from")
+        if windows and not transitions.episode_length:
+            raise ValueError("window z's need transitions stored as whole episodes (episode_length)")
+        if windows and window > transitions.episode_length:
+            raise ValueError(f"a window of {window} steps does not fit an episode of {transitions.episode_length}")
         self.tensors = {
             "state": torch.from_numpy(transitions.state),
             "action": torch.from_numpy(transitions.action),
@@ -76,11 +92,19 @@ class UniformSampler:
         }
         self.n = len(transitions)
         self.batch_size = batch_size
+        self.windows, self.window = windows, window
+        self.episode_length = transitions.episode_length
         self.generator = torch.Generator().manual_seed(seed)
 
     def sample(self) -> dict[str, torch.Tensor]:
         idx = torch.randint(self.n, (self.batch_size,), generator=self.generator)
-        return {k: v.index_select(0, idx) for k, v in self.tensors.items()}
+        batch = {k: v.index_select(0, idx) for k, v in self.tensors.items()}
+        if self.windows:
+            episode = torch.randint(self.n // self.episode_length, (self.windows, 1), generator=self.generator)
+            offset = torch.randint(self.episode_length - self.window + 1, (self.windows, 1), generator=self.generator)
+            rows = episode * self.episode_length + offset + torch.arange(self.window)
+            batch["window_next_state"] = self.tensors["next_state"][rows]
+        return batch
 
 
 def truncate_csv(path: Path, max_step: int) -> None:
@@ -144,14 +168,14 @@ def _load_checkpoint(path: Path, agent: FBAgent, sampler: UniformSampler, domain
     return int(state["step"]), _data_history(state)
 
 
-OPTIMISER_FIELDS = ("num_steps", "lr_f_b", "lr_actor")
+WARM_START_FREE_FIELDS = ("num_steps", "lr_f_b", "lr_actor", "z_window_ratio", "z_window")
 
 
 def check_warm_start(config: FBConfig, init: FBModel, domain: str, steps: int) -> int:
     """Why ``init`` cannot seed a run of ``config`` for ``steps`` steps (ValueError), else its step count."""
     if init.domain != domain:
         raise ValueError(f"init model is for domain {init.domain!r}, not {domain!r}")
-    diff = _config_diff(init.cfg.to_dict(), config, ignore=OPTIMISER_FIELDS)
+    diff = _config_diff(init.cfg.to_dict(), config, ignore=WARM_START_FREE_FIELDS)
     if diff:
         raise ValueError(f"init model was trained with a different config (init, now): {diff}")
     if "steps" not in init.provenance:
@@ -199,7 +223,8 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     ckpt = out / CHECKPOINT_FILE
     agent = FBAgent(config, domain=domain, seed=seed)
-    sampler = UniformSampler(transitions, config.batch_size, seed=seed)
+    sampler = UniformSampler(transitions, config.batch_size, seed=seed,
+                             windows=round(config.z_window_ratio * config.batch_size), window=config.z_window)
     warm = False
     if ckpt.exists():
         start, history = _load_checkpoint(ckpt, agent, sampler, domain)
@@ -216,6 +241,9 @@ def train(
     if warm:
         history.append({"from_step": start, "datasets": data,
                         "warm_start": "networks and normaliser from a published model; targets copied, Adam fresh"})
+        changed = _config_diff(init.cfg.to_dict(), config, ignore=("num_steps",))
+        if changed:  # only WARM_START_FREE_FIELDS can differ here (check_warm_start)
+            history[-1]["changed"] = {k: list(v) for k, v in changed.items()}
     elif start < total and (not history or history[-1]["datasets"] != data):
         history.append({"from_step": start, "datasets": data})
     truncate_csv(out / LOG_FILE, start)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -73,9 +74,10 @@ class InferenceData:
         atomic_write_text(checksum_path(path), json.dumps(meta, indent=2))
 
     @classmethod
-    def load(cls, path: Path, expected_domain: str | None = None) -> InferenceData:
+    def load(cls, path: str | os.PathLike, expected_domain: str | None = None) -> InferenceData:
         """Open a saved sample; it must match the domain and sha256 beside it (flipped bytes inside a tensor
         would otherwise load as other states and rewards, and every reward-inference z would shift unseen)."""
+        path = Path(path)
         if not path.is_file():
             raise CheckpointError(f"{path}: missing (it is written by `rlzero train` beside the model)")
         recorded = checksum_path(path)
