@@ -164,7 +164,7 @@ def test_of_equally_matched_behaviours_the_typical_one_is_replayed(text):
 def test_a_damaged_or_foreign_library_is_refused(text, tmp_path):
     library, _, _ = _library(text)
     folder = library.save(tmp_path / "lib")
-    with pytest.raises(LanguageError, match="not 'cheetah'"):
+    with pytest.raises(LanguageError, match="not cheetah"):
         CaptionLibrary.load(folder, expected_domain="cheetah")
     data = bytearray((folder / "captions.safetensors").read_bytes())
     data[-10] ^= 0xFF

@@ -19,14 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors import SafetensorError
-from safetensors.numpy import load_file
 
 from ..bfm import FBModel
 from ..bfm.model import z_from_weighted_b
 from ..bfm.networks import project_z
 from ..encoders.text import TextEncoder
-from ..files import atomic_write_text, file_sha256, save_tensors
+from ..files import read_table_folder, save_table_folder
 from ..project.grounding import META_FILE as GROUNDING_META
 from ..project.grounding import GroundingSet
 from . import describe
@@ -178,8 +176,6 @@ class CaptionLibrary:
                               shown=behaviours.qpos[:, pick], shown_states=behaviours.states[:, pick])
 
     def save(self, folder: str | Path) -> Path:
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
         caps, cap_off = _csr([c.tolist() for c in self.clip_captions])
         labs, lab_off = _csr([[LABELS.index(x) for x in ls] for ls in self.clip_labels])
         tensors = {"embeddings": self.embeddings.astype(np.float16), "captions": caps, "caption_offsets": cap_off,
@@ -190,42 +186,24 @@ class CaptionLibrary:
         if self.shown is not None:
             tensors["shown"] = self.shown.astype(np.float16)
             tensors["shown_states"] = self.shown_states.astype(np.float16)
-        save_tensors(folder / TENSORS_FILE, tensors)
-        digest = file_sha256(folder / TENSORS_FILE)
         meta = {**self.meta, "labels": list(LABELS), "feature_names": [f.name for f in fields(Clip)],
-                "clips": len(self.clip_captions), "sha256": {TENSORS_FILE: digest}}
-        atomic_write_text(folder / META_FILE, json.dumps(meta, indent=1))
-        return folder
+                "clips": len(self.clip_captions)}
+        return save_table_folder(folder, META_FILE, TENSORS_FILE, tensors, meta)
 
     @classmethod
     def load(cls, folder: str | Path, grounding_folder: str | Path | None = None,
              expected_domain: str | None = None) -> CaptionLibrary:
         """Load and verify: the tensors' checksum, and (given ``grounding_folder``) that the library was cut
         from that very grounding set."""
-        folder = Path(folder)
-        meta_path, path = folder / META_FILE, folder / TENSORS_FILE
-        if not meta_path.exists() or not path.exists():
-            raise LanguageError(f"no caption library in {folder}; make one with "
-                                f"`rlzero caption --domain {expected_domain or 'DOMAIN'} --publish`")
-        try:
-            meta = json.loads(meta_path.read_text())
-        except ValueError as exc:
-            raise LanguageError(f"{meta_path}: not JSON: {exc}") from exc
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT or meta.get("version") != VERSION:
-            raise LanguageError(f"{meta_path}: not a caption library of format {FORMAT} v{VERSION}")
-        if expected_domain is not None and meta.get("domain") != expected_domain:
-            raise LanguageError(f"{meta_path}: captions of {meta.get('domain')!r}, not {expected_domain!r}")
-        if file_sha256(path) != (meta.get("sha256") or {}).get(TENSORS_FILE):
-            raise LanguageError(f"{path} does not match the checksum in {meta_path}: the file is damaged")
+        meta, t = read_table_folder(folder, META_FILE, TENSORS_FILE, fmt=FORMAT, version=VERSION,
+                                    what="caption library", error=LanguageError, expected_domain=expected_domain,
+                                    hint=f"make one with `rlzero caption --domain {expected_domain or 'DOMAIN'} "
+                                         "--publish`")
         if grounding_folder is not None and meta.get("kind") == "grounding":
             g_meta = json.loads((Path(grounding_folder) / GROUNDING_META).read_text())
             if g_meta["sha256"] != meta["grounding_sha256"]:
                 raise LanguageError(f"{folder} was cut from another grounding set than {grounding_folder}; "
                                     f"remake it with `rlzero caption --domain {meta['domain']} --publish`")
-        try:
-            t = load_file(str(path))
-        except SafetensorError as exc:
-            raise LanguageError(f"{path}: {exc}") from exc
 
         def split(key: str) -> list[np.ndarray]:
             flat, off = t[key], t[key.rstrip("s") + "_offsets"]
