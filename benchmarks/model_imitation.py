@@ -6,7 +6,9 @@ are compared on different clips. To judge a change to the model itself (say, tra
 reward-inference episodes (seeds and the ``--min-clip-share`` rule as in ``clip_spread.py``), and has every model
 imitate each clip's true states in closed form. It reports absolute returns (the models' reward-inference returns
 beside them, since a fraction of a model's own would reward a model that lost its skill) and, per model, on how many
-clips it beats the first model named.
+clips it beats the first model named. Each model's reward inference reads the relabelled sample it was trained
+beside (``inference.safetensors`` in its folder, or in the run folder above it): a model fine-tuned on other data
+infers poorly from the committed sample (session 33: walk 439 against 773 from its own).
 
     python benchmarks/model_imitation.py --domain walker --models artifacts/walker/bfm runs/x/model ...
         [--tasks walk stand] [--clips 10] [--episodes 5] [--seed 171000] [--min-clip-share 0.5] [--name ...]
@@ -33,14 +35,20 @@ from video_to_behaviour import TASKS
 RESULTS = Path(__file__).parent / "results"
 
 
-def run_task(domain: str, j: int, task: str, committed: FBModel, models: dict[str, FBModel],
-             inference: InferenceData, args: argparse.Namespace) -> dict:
+def own_sample(folder: Path, domain: str) -> InferenceData:
+    """The relabelled sample beside a model: inside a published folder, next to ``model/`` in a run folder."""
+    inside = folder / INFERENCE_FILE
+    return InferenceData.load(inside if inside.exists() else folder.parent / INFERENCE_FILE, domain)
+
+
+def run_task(domain: str, j: int, task: str, committed: FBModel, models: dict[str, tuple[FBModel, InferenceData]],
+             args: argparse.Namespace) -> dict:
     """Every model's closed-form return on the committed model's clips of one task, and its own reward inference."""
-    reward = inference.rewards[task]
-    z_expert = committed.reward_inference(inference.states, reward)
+    inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE, domain)
+    z_expert = committed.reward_inference(inference.states, inference.rewards[task])
     expert = Policy(committed, z_expert).rollout(task=task, episodes=args.episodes, seed=1000).mean
-    ri = {name: Policy(m, m.reward_inference(inference.states, reward)).rollout(
-        task=task, episodes=args.episodes, seed=1000).mean for name, m in models.items()}
+    ri = {name: Policy(m, m.reward_inference(sample.states, sample.rewards[task])).rollout(
+        task=task, episodes=args.episodes, seed=1000).mean for name, (m, sample) in models.items()}
     floor_reward = args.min_clip_share * expert / get_domain(domain).spec.episode_length
     clips: list[dict] = []
     for i in range(3 * args.clips):
@@ -50,7 +58,7 @@ def run_task(domain: str, j: int, task: str, committed: FBModel, models: dict[st
         if clip.mean_reward < floor_reward:
             continue
         returns = {name: Policy(m, m.imitation_inference(clip.states)).rollout(
-            task=task, episodes=args.episodes, seed=1000).mean for name, m in models.items()}
+            task=task, episodes=args.episodes, seed=1000).mean for name, (m, _) in models.items()}
         clips.append({"clip_seed": clip.episode, "clip_start": clip.start, "returns": returns})
         print(f"{domain} {task} clip {i}: " + ", ".join(f"{n} {r:.0f}" for n, r in returns.items()), flush=True)
     if len(clips) < args.clips:
@@ -68,7 +76,8 @@ def markdown(results: dict, args: argparse.Namespace, command: str) -> str:
              f"{args.clips} clips per task (the best 64-step window of each seeded reward-inference episode of the "
              f"committed model; episodes whose window earned under {args.min_clip_share:g} of its reward-inference "
              f"return a step were replaced); every model imitates each clip's true states in closed form; mean "
-             f"return over {args.episodes} episodes of seed 1000. 'own RI' = the model's reward-inference return; "
+             f"return over {args.episodes} episodes of seed 1000. 'own RI' = the model's reward-inference return "
+             f"from the sample it was trained beside; "
              f"'beats' = clips on which it earns more than {names[0]}.", "",
              "| task | model | own RI | closed form of the true states | beats |", "|---|---|---|---|---|"]
     for task, row in results.items():
@@ -96,11 +105,11 @@ def main() -> None:
     if unknown:
         p.error(f"{args.domain} has no task {sorted(unknown)}; it has {tasks}")
     torch.set_num_threads(1)
-    models = {str(path): FBModel.load(path, expected_domain=args.domain) for path in args.models}
+    models = {str(path): (FBModel.load(path, expected_domain=args.domain), own_sample(path, args.domain))
+              for path in args.models}
     committed = FBModel.load(bfm_dir(args.domain), expected_domain=args.domain)
-    inference = InferenceData.load(bfm_dir(args.domain) / INFERENCE_FILE, args.domain)
     start = time.perf_counter()
-    results = {task: run_task(args.domain, j, task, committed, models, inference, args)
+    results = {task: run_task(args.domain, j, task, committed, models, args)
                for j, task in enumerate(tasks) if not args.tasks or task in args.tasks}
     command = (f"python benchmarks/model_imitation.py --domain {args.domain} --models {' '.join(map(str, args.models))}"
                + (f" --tasks {' '.join(args.tasks)}" if args.tasks else "")

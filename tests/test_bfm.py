@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import subprocess
@@ -264,8 +265,7 @@ def test_agent_update_moves_online_and_target(bf16):
 
 
 def test_window_samples_are_consecutive_next_states_inside_one_episode():
-    data = random_transitions(n=500)
-    data.episode_length = 50
+    data = dataclasses.replace(random_transitions(n=500), episode_length=50)
     sampler = UniformSampler(data, batch_size=16, seed=0, windows=64, window=10)
     windows = sampler.sample()["window_next_state"]
     assert windows.shape == (64, 10, OBS)
@@ -287,12 +287,11 @@ def test_window_samples_are_consecutive_next_states_inside_one_episode():
 def test_window_z_is_the_projected_mean_of_b_and_takes_the_first_rows():
     cfg = tiny_config(z_window_ratio=0.25, z_window=5)
     agent = FBAgent(cfg, seed=0)
-    data = random_transitions(n=500)
-    data.episode_length = 50
+    data = dataclasses.replace(random_transitions(n=500), episode_length=50)
     windows = UniformSampler(data, cfg.batch_size, windows=8, window=5).sample()["window_next_state"]
     b = agent.model.backward_map(agent.model.obs_normalizer(windows.reshape(-1, OBS))).reshape(8, 5, -1)
-    torch.testing.assert_close(agent.window_z(windows), project_z(b.mean(1)))
     expected = agent.window_z(windows)
+    torch.testing.assert_close(expected, project_z(b.mean(1)))
     np.testing.assert_allclose(expected.norm(dim=-1).numpy(), math.sqrt(cfg.z_dim), rtol=1e-5)
     seen: list[torch.Tensor] = []
     embed = agent.model.forward_map.embed_sz
@@ -304,8 +303,7 @@ def test_window_z_is_the_projected_mean_of_b_and_takes_the_first_rows():
 
 def test_trainer_with_window_z_resumes_exactly(tmp_path):
     cfg = tiny_config(num_steps=20, z_window_ratio=0.25, z_window=5)
-    data = random_transitions()
-    data.episode_length = 50
+    data = dataclasses.replace(random_transitions(), episode_length=50)
     kw = dict(domain="toy", seed=3, checkpoint_every=10, progress=False)
     reference = train(cfg, data, tmp_path / "ref", **kw)
     train(cfg, data, tmp_path / "run", steps=10, **kw)
@@ -313,10 +311,10 @@ def test_trainer_with_window_z_resumes_exactly(tmp_path):
     for (k, a), b in zip(reference.state_dict().items(), resumed.state_dict().values()):
         torch.testing.assert_close(a, b, rtol=0, atol=0, msg=k)
     plain = train(tiny_config(num_steps=20), data, tmp_path / "plain", **kw)
-    plain.provenance = {"steps": 20}
+    assert not torch.equal(plain.state_dict()["actor.trunk.2.weight"], reference.state_dict()["actor.trunk.2.weight"])
+    plain.provenance = {"steps": 20}  # a warm start from it that turns window z's on records the change
     warm = train(tiny_config(num_steps=30, z_window_ratio=0.25, z_window=5), data, tmp_path / "warm", init=plain, **kw)
     assert warm.provenance["data"][-1]["changed"] == {"z_window_ratio": [0.0, 0.25], "z_window": [32, 5]}
-    assert not torch.equal(plain.state_dict()["actor.trunk.2.weight"], reference.state_dict()["actor.trunk.2.weight"])
     with pytest.raises(ValueError, match="whole episodes"):
         train(cfg, random_transitions(), tmp_path / "unordered", **kw)
 
