@@ -28,23 +28,17 @@ from rlzero.artifacts import bfm_dir
 from rlzero.bfm import FBModel
 from rlzero.envs import DOMAINS, get_domain
 from rlzero.evaluate.experts import policy_clip
-from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
+from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, inference_beside
 from rlzero.imitate import Policy
 from video_to_behaviour import TASKS
 
 RESULTS = Path(__file__).parent / "results"
 
 
-def own_sample(folder: Path, domain: str) -> InferenceData:
-    """The relabelled sample beside a model: inside a published folder, next to ``model/`` in a run folder."""
-    inside = folder / INFERENCE_FILE
-    return InferenceData.load(inside if inside.exists() else folder.parent / INFERENCE_FILE, domain)
-
-
-def run_task(domain: str, j: int, task: str, committed: FBModel, models: dict[str, tuple[FBModel, InferenceData]],
-             args: argparse.Namespace) -> dict:
-    """Every model's closed-form return on the committed model's clips of one task, and its own reward inference."""
-    inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE, domain)
+def run_task(domain: str, j: int, task: str, committed: FBModel, inference: InferenceData,
+             models: dict[str, tuple[FBModel, InferenceData]], args: argparse.Namespace) -> dict:
+    """Every model's closed-form return on the committed model's clips of one task (the expert's reward
+    inference reads the committed ``inference`` sample), and each model's own reward inference."""
     z_expert = committed.reward_inference(inference.states, inference.rewards[task])
     expert = Policy(committed, z_expert).rollout(task=task, episodes=args.episodes, seed=1000).mean
     ri = {name: Policy(m, m.reward_inference(sample.states, sample.rewards[task])).rollout(
@@ -105,11 +99,12 @@ def main() -> None:
     if unknown:
         p.error(f"{args.domain} has no task {sorted(unknown)}; it has {tasks}")
     torch.set_num_threads(1)
-    models = {str(path): (FBModel.load(path, expected_domain=args.domain), own_sample(path, args.domain))
-              for path in args.models}
+    models = {str(path): (FBModel.load(path, expected_domain=args.domain),
+                          InferenceData.load(inference_beside(path), args.domain)) for path in args.models}
     committed = FBModel.load(bfm_dir(args.domain), expected_domain=args.domain)
+    inference = InferenceData.load(bfm_dir(args.domain) / INFERENCE_FILE, args.domain)
     start = time.perf_counter()
-    results = {task: run_task(args.domain, j, task, committed, models, args)
+    results = {task: run_task(args.domain, j, task, committed, inference, models, args)
                for j, task in enumerate(tasks) if not args.tasks or task in args.tasks}
     command = (f"python benchmarks/model_imitation.py --domain {args.domain} --models {' '.join(map(str, args.models))}"
                + (f" --tasks {' '.join(args.tasks)}" if args.tasks else "")

@@ -325,7 +325,7 @@ def evaluate(
     from .artifacts import bfm_dir, missing_bfm_message
     from .bfm import CheckpointError, FBModel
     from .envs import get_domain
-    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, zero_shot
+    from .evaluate.zero_shot import INFERENCE_FILE, InferenceData, inference_beside, zero_shot
 
     check_domain(domain)
     if task not in get_domain(domain).spec.tasks:
@@ -337,7 +337,7 @@ def evaluate(
         fail(missing_bfm_message(domain))
     try:
         fb = FBModel.load(folder, expected_domain=domain)
-        inference = InferenceData.load(folder / INFERENCE_FILE if model is None else _inference_beside(folder), domain)
+        inference = InferenceData.load(folder / INFERENCE_FILE if model is None else inference_beside(folder), domain)
     except CheckpointError as exc:
         fail(str(exc))
     start = time.perf_counter()
@@ -540,14 +540,6 @@ def publish_index(
     except (DatasetError, ValueError) as exc:
         fail(str(exc))
     typer.echo(f"published {target}")
-
-
-def _inference_beside(model_dir: Path) -> Path:
-    """A run folder keeps inference.safetensors next to model/; a published folder keeps it inside."""
-    from .evaluate.zero_shot import INFERENCE_FILE
-
-    inside = model_dir / INFERENCE_FILE
-    return inside if inside.exists() else model_dir.parent / INFERENCE_FILE
 
 
 from .project.cli import register as _register_project

@@ -28,6 +28,13 @@ INFERENCE_FILE = "inference.safetensors"
 INFERENCE_FORMAT = "rlzero.inference"
 
 
+def inference_beside(model_dir: str | os.PathLike) -> Path:
+    """The relabelled sample a model was trained beside: a published folder keeps it inside, a run folder next
+    to ``model/``. A model fine-tuned on other data infers poorly from another model's sample."""
+    inside = Path(model_dir) / INFERENCE_FILE
+    return inside if inside.exists() else Path(model_dir).parent / INFERENCE_FILE
+
+
 def checksum_path(path: Path) -> Path:
     """Where a saved :class:`InferenceData` file's domain and sha256 are kept: ``inference.json`` beside it."""
     return Path(path).with_suffix(".json")
