@@ -1,5 +1,5 @@
-"""Imitation methods on a tiny FB model built here: the kernel reward, distribution matching through F and
-the per-domain default."""
+"""Imitation methods on a tiny FB model built here: the kernel and profile rewards, distribution matching through
+F and the per-domain default."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import torch
 from rlzero.imitate import DEFAULT_METHOD, METHODS, default_method, infer_z
 from rlzero.imitate.kernel import kernel_reward, kernel_z
 from rlzero.imitate.matching import MatchingConfig, MatchingSample, reset_states
+from rlzero.imitate.profile import ProfileSample, profile_reward
 
 from test_grounding import tiny_model
 
@@ -41,6 +42,41 @@ def test_kernel_z_is_reward_inference_on_the_kernel_and_prefers_the_clips_region
     np.testing.assert_allclose(infer_z(model, clip, "kernel", data, lambda s: s), z, rtol=1e-6)
     with pytest.raises(ValueError, match="embed"):
         infer_z(model, clip, "kernel", data)
+
+
+def test_profile_reward_weighs_the_dimensions_the_clip_holds_steady():
+    # the clip holds dimension 0 at 1 and sweeps dimension 1 over [-2, 2]
+    clip = np.stack([np.ones(5), np.linspace(-2, 2, 5)], 1).astype(np.float32)
+    data = np.array([[1, 0], [1, 2], [0, 0], [1, 9]], np.float32)
+    r = profile_reward(clip, data, tau=0.1)
+    var = clip.var(0) + 0.01
+    np.testing.assert_allclose(r, np.exp(-0.5 * (np.square(data - clip.mean(0)) / var).mean(1)), rtol=1e-5)
+    # off the steady dimension by 1 costs more than off the swept one by 2
+    assert r[0] > r[1] > r[2]
+    with pytest.raises(ValueError, match="at least 2"):
+        profile_reward(clip[:1], data)
+    with pytest.raises(ValueError, match="width"):
+        profile_reward(clip, data[:, :1])
+    with pytest.raises(ValueError, match="tau"):
+        profile_reward(clip, data, tau=0.0)
+
+
+def test_profile_z_is_reward_inference_on_the_normalised_profile():
+    model = tiny_model()
+    rng = np.random.default_rng(0)
+    data = (3.0 + 2.0 * rng.normal(size=(300, 24))).astype(np.float32)
+    clip = data[:1] + 0.05 * rng.normal(size=(8, 24)).astype(np.float32)  # a clip that stays near data[0]
+    sample = ProfileSample.of(model, data)
+    normalised = (data - data.mean(0)) / (data.std(0) + 1e-6)
+    z = sample.z(clip)
+    reward = profile_reward((clip - data.mean(0)) / (data.std(0) + 1e-6), normalised)
+    np.testing.assert_allclose(z, model.reward_inference(data, reward), rtol=1e-4, atol=1e-5)
+    assert np.isclose(np.linalg.norm(z), np.sqrt(model.cfg.z_dim), rtol=1e-4)
+    b = model.backward(data)
+    assert b[0] @ z > (b @ z).mean()  # where the clip stays earns more than the average state
+    np.testing.assert_allclose(infer_z(model, clip, "profile", data), z, rtol=1e-6)
+    with pytest.raises(ValueError, match="dataset_states"):
+        infer_z(model, clip, "profile")
 
 
 def test_matching_descends_the_occupancy_mismatch_from_the_closed_form():

@@ -128,19 +128,21 @@ def test_the_repertoire_is_built_by_the_cli_and_retrieved_from_by_a_request(arte
     assert checked["repertoire"] == (f"repertoire of {len(rz.repertoire()):,} behaviours", "")
 
 
-@pytest.mark.parametrize("method", ["kernel", "matching"])
+@pytest.mark.parametrize("method", ["kernel", "matching", "profile"])
 def test_imitation_keeps_what_it_reads_of_rho_between_requests(artefacts, monkeypatch, method):
     from rlzero.imitate import infer_z
 
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
     rz = RLZero.load("walker")
-    kept = {"kernel": rz.kernel_sample, "matching": rz.matching_sample}[method]
+    kept = {"kernel": rz.kernel_sample, "matching": rz.matching_sample, "profile": rz.profile_sample}[method]
     first = rz.from_video(artefacts / "clip.mp4", method=method, with_frames=False)
     sample = kept()
     second = rz.from_video(artefacts / "clip.mp4", method=method, with_frames=False)
     assert kept() is sample
     if method == "kernel":  # the whole training sample, embedded once
         assert len(sample.embedded) == len(rz.dataset_states)
+    if method == "profile":  # the whole training sample, normalised once
+        assert len(sample.normalised) == len(rz.dataset_states)
     np.testing.assert_allclose(second.z, first.z)
     one_off = infer_z(rz.model, first.projection.states, method, rz.dataset_states, rz.projector.embed)
     np.testing.assert_allclose(first.z, one_off, rtol=1e-4, atol=1e-5)

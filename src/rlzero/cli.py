@@ -361,8 +361,9 @@ def imitate(
                                + ", ".join(f"{m} for {d} with {e}" for (d, e), m in MEASURED_METHODS.items())
                                + f", else {DEFAULT_METHOD}; why: rlzero.imitate); closed_form (the paper's), "
                                "discriminator (Theorem 1), kernel (reward inference on the clip's kernel density), "
-                               "matching (the z whose occupancy F predicts nearest the clip's), repertoire (the z "
-                               "whose observed rollouts look most like the clip; `rlzero repertoire`), search "
+                               "matching (the z whose occupancy F predicts nearest the clip's), profile (reward "
+                               "inference on the clip's per-dimension mean and spread), repertoire (the z whose "
+                               "observed rollouts look most like the clip; `rlzero repertoire`), search "
                                "(candidate z's tried in short simulated rollouts) or tracking (a z per phase of the "
                                "clip, in order)"),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),

@@ -46,6 +46,7 @@ from .imagine.mapper import LatentMapper
 from .imitate import IMAGINED_METHOD, Policy, TrackingPolicy, default_method, infer_z, tracking_policy
 from .imitate.kernel import KernelSample
 from .imitate.matching import MatchingConfig, MatchingSample
+from .imitate.profile import ProfileSample
 from .imitate.repertoire import Repertoire, RepertoireConfig, RepertoireError, build_repertoire
 from .imitate.search import search_z
 from .language.bridge import load_bridge
@@ -106,6 +107,7 @@ class RLZero:
         self._bridge: LatentMapper | None = None
         self._kernel: KernelSample | None = None
         self._matching: MatchingSample | None = None
+        self._profile: ProfileSample | None = None
         self._repertoire: Repertoire | None = None
         self.matching = MatchingConfig.measured(model.domain)  # the matching method's; set before its first request
 
@@ -220,6 +222,8 @@ class RLZero:
         if method == "kernel":
             z = self.kernel_sample().z(self.projector.embed(np.asarray(projection.states, np.float32)))
             return Policy(self.model, z), {"method": method}
+        if method == "profile":
+            return Policy(self.model, self.profile_sample().z(projection.states)), {"method": method}
         if method == "matching":
             z = self.matching_sample().z(self.model, projection.states, self.matching)
             return Policy(self.model, z), {"method": method, "starts": self.matching.starts}
@@ -251,6 +255,13 @@ class RLZero:
         if self._matching is None:
             self._matching = MatchingSample.of(self.model, self.dataset_states, self.matching)
         return self._matching
+
+    def profile_sample(self) -> ProfileSample:
+        """rho as the profile method reads it (normalised, through B), computed on the first profile request and
+        kept."""
+        if self._profile is None:
+            self._profile = ProfileSample.of(self.model, self.dataset_states)
+        return self._profile
 
     def repertoire(self) -> Repertoire:
         """The domain's repertoire (:mod:`rlzero.imitate.repertoire`), loaded and checked on first use."""

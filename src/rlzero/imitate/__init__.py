@@ -61,6 +61,11 @@ lose on fresh clips. The stickman took it: 1.20 / 0.81 on stand / walk against t
 against 0.58, quadruped 0.39 against the closed form's 0.76): the state encoder's errors move a clip's description
 as far as the distance between behaviours, and the table holds few good walkers.
 
+Session 34 added the ``profile`` (:mod:`rlzero.imitate.profile`): reward inference on the reward "be where the clip
+is, within its own spread per dimension". From true states it is the best walk imitation here (walker walk 0.89
+against the closed form's 0.72); from the state encoder's predictions it lost in all four domains (walker 0.74 /
+0.49 / 0.60 against matching's 1.05 / 0.83 / 0.87), since the encoder halves forward speed. No default changed.
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -70,7 +75,7 @@ from __future__ import annotations
 
 from ..lazy import lazy_attributes
 
-METHODS = ("closed_form", "discriminator", "kernel", "matching", "repertoire", "search", "tracking")
+METHODS = ("closed_form", "discriminator", "kernel", "matching", "profile", "repertoire", "search", "tracking")
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)

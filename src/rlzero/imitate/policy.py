@@ -12,14 +12,15 @@ from ..evaluate.rollout import Rollouts, rollout
 from . import DEFAULT_METHOD, METHODS
 from .kernel import kernel_z
 from .matching import MatchingConfig, MatchingSample
+from .profile import ProfileSample
 from .tracking import WINDOW, Phases, tracking_schedule
 
 
 def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
             dataset_states: np.ndarray | None = None,
             embed: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
-    """z that imitates ``states``; the discriminator and the kernel need samples of the dataset's states as
-    rho, the kernel also the projector's comparison space ``embed``."""
+    """z that imitates ``states``; the discriminator, the kernel, matching and the profile need samples of the
+    dataset's states as rho, the kernel also the projector's comparison space ``embed``."""
     if method == "closed_form":
         return model.imitation_inference(states)
     if method == "kernel":
@@ -27,6 +28,10 @@ def infer_z(model: FBModel, states: np.ndarray, method: str = DEFAULT_METHOD,
             raise ValueError("the kernel method needs dataset_states (samples of rho) and embed (the projector's "
                              "comparison space)")
         return kernel_z(model, states, dataset_states, embed)
+    if method == "profile":
+        if dataset_states is None:
+            raise ValueError("the profile method needs dataset_states (samples of rho)")
+        return ProfileSample.of(model, dataset_states).z(states)
     if method == "matching":
         if dataset_states is None:
             raise ValueError("the matching method needs dataset_states (samples of rho)")
