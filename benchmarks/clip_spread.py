@@ -30,8 +30,8 @@ import torch
 
 from _results import write_results
 from rlzero.artifacts import bfm_dir
-from rlzero.envs import DOMAINS, get_domain
-from rlzero.evaluate.experts import policy_clip
+from rlzero.envs import DOMAINS
+from rlzero.evaluate.experts import policy_clips
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData
 from rlzero.imitate import METHODS, Policy
 from rlzero.pipeline import RLZero
@@ -51,16 +51,10 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=1000).mean
     methods = args.methods or [rz.default_method]
-    floor_reward = args.min_clip_share * reference / get_domain(domain).spec.episode_length
     clips, skipped = [], []
-    for i in range(3 * args.clips):
-        if len(clips) == args.clips:
-            break
-        clip = policy_clip(domain, lambda s, z=z_r: rz.model.act(s, z), task, seed=args.seed + 100 * i + j,
-                           label="reward inference")
-        if clip.mean_reward < floor_reward:  # the episode never did the task: not an expert clip
-            skipped.append({"clip_seed": clip.episode, "clip_mean_reward": clip.mean_reward})
-            continue
+    for i, clip in enumerate(policy_clips(domain, lambda s, z=z_r: rz.model.act(s, z), task, reference,
+                                          count=args.clips, seed=args.seed + j, min_share=args.min_clip_share,
+                                          skipped=skipped, label="reward inference")):
         frames = clip_frames(domain, clip.physics, args.condition)
         row = {"clip_seed": clip.episode, "clip_start": clip.start, "clip_mean_reward": clip.mean_reward,
                "methods": {}, "request_s": {}}
@@ -75,9 +69,6 @@ def task_clips(domain: str, j: int, task: str, args: argparse.Namespace) -> dict
         clips.append(row)
         print(f"{domain} {task} clip {i}: " + ", ".join(f"{m} {f:.2f}" for m, f in row["methods"].items())
               + f", true states {row['true_states']:.2f}", flush=True)
-    if len(clips) < args.clips:
-        raise RuntimeError(f"{domain} {task}: only {len(clips)} of {3 * args.clips} episodes had a window of mean "
-                           f"reward {floor_reward:.3f}")
     return {"reward_inference": reference, "default": rz.default_method, "methods": methods, "clips": clips,
             "skipped": skipped,
             "floor": 0.9 if (domain, task) in FLOORS else None, "minutes": (time.perf_counter() - t0) / 60}

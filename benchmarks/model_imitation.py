@@ -26,8 +26,8 @@ import torch
 from _results import write_results
 from rlzero.artifacts import bfm_dir
 from rlzero.bfm import FBModel
-from rlzero.envs import DOMAINS, get_domain
-from rlzero.evaluate.experts import policy_clip
+from rlzero.envs import DOMAINS
+from rlzero.evaluate.experts import policy_clips
 from rlzero.evaluate.zero_shot import INFERENCE_FILE, InferenceData, inference_beside
 from rlzero.imitate import Policy
 from video_to_behaviour import TASKS
@@ -43,20 +43,13 @@ def run_task(domain: str, j: int, task: str, committed: FBModel, inference: Infe
     expert = Policy(committed, z_expert).rollout(task=task, episodes=args.episodes, seed=1000).mean
     ri = {name: Policy(m, m.reward_inference(sample.states, sample.rewards[task])).rollout(
         task=task, episodes=args.episodes, seed=1000).mean for name, (m, sample) in models.items()}
-    floor_reward = args.min_clip_share * expert / get_domain(domain).spec.episode_length
     clips: list[dict] = []
-    for i in range(3 * args.clips):
-        if len(clips) == args.clips:
-            break
-        clip = policy_clip(domain, lambda s: committed.act(s, z_expert), task, seed=args.seed + 100 * i + j)
-        if clip.mean_reward < floor_reward:
-            continue
+    for i, clip in enumerate(policy_clips(domain, lambda s: committed.act(s, z_expert), task, expert,
+                                          count=args.clips, seed=args.seed + j, min_share=args.min_clip_share)):
         returns = {name: Policy(m, m.imitation_inference(clip.states)).rollout(
             task=task, episodes=args.episodes, seed=1000).mean for name, (m, _) in models.items()}
         clips.append({"clip_seed": clip.episode, "clip_start": clip.start, "returns": returns})
         print(f"{domain} {task} clip {i}: " + ", ".join(f"{n} {r:.0f}" for n, r in returns.items()), flush=True)
-    if len(clips) < args.clips:
-        raise RuntimeError(f"{domain} {task}: only {len(clips)} of {3 * args.clips} expert episodes did the task")
     first = next(iter(models))
     return {"expert_reward_inference": expert, "reward_inference": ri, "clips": clips,
             "mean": {n: float(np.mean([c["returns"][n] for c in clips])) for n in models},

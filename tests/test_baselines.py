@@ -19,6 +19,8 @@ from rlzero.evaluate.experts import (
     episodes_in,
     find_expert_clip,
     find_expert_episode,
+    policy_clip,
+    policy_clips,
     replay_clip,
 )
 from rlzero.evaluate.rollout import rollout
@@ -236,3 +238,16 @@ def test_expert_episode_is_the_highest_return_episode(tiny):
     np.testing.assert_array_equal(states, ds.read("state", episode * 30, (episode + 1) * 30))
     with pytest.raises(ValueError, match="unknown task 'fly'"):
         find_expert_episode(ds, "fly")
+
+
+def test_policy_clips_take_seeds_in_steps_of_100_and_replace_episodes_that_never_did_the_task():
+    def still(states: np.ndarray) -> np.ndarray:
+        return np.zeros((len(states), 6))
+
+    clips = list(policy_clips("walker", still, "stand", 0.0, count=2, seed=7, min_share=0.5))
+    assert [c.episode for c in clips] == [7, 107]
+    np.testing.assert_array_equal(clips[1].states, policy_clip("walker", still, "stand", seed=107).states)
+    skipped: list[dict] = []
+    with pytest.raises(RuntimeError, match="only 0 of 3 episodes"):
+        list(policy_clips("walker", still, "stand", 1e9, count=1, seed=7, min_share=0.5, skipped=skipped))
+    assert [s["clip_seed"] for s in skipped] == [7, 107, 207]

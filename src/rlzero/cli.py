@@ -14,6 +14,7 @@ import typer  # noqa: E402
 from .cli_common import check_domain, fail  # noqa: E402
 from .envs import DOMAINS  # noqa: E402
 from .imitate import DEFAULT_METHOD, IMAGINED_METHOD, MEASURED_METHODS, METHODS  # noqa: E402
+from .imitate.configs import RepertoireConfig  # noqa: E402
 from .language import DEFAULT_ROUTE, ROUTES  # noqa: E402
 
 app = typer.Typer(
@@ -383,23 +384,27 @@ def imitate(
              seed=seed, as_json=as_json)
 
 
+_REPERTOIRE = RepertoireConfig()
+
+
 @app.command()
 def repertoire(
     domain: str = typer.Option(..., help="walker, cheetah, quadruped or stickman"),
     out: Path = typer.Option(None, help="folder to write (default runs/repertoire/<domain>)"),
     publish: bool = typer.Option(False, help="write it to artifacts/<domain>/repertoire instead"),
-    rewards: int = typer.Option(768, help="z's of random linear state rewards (every second one sparse)"),
-    windows: int = typer.Option(256, help="z's that distribution-match a window of the grounding rollouts"),
-    episodes: int = typer.Option(2, help="rollouts per z, from different seeded resets"),
-    horizon: int = typer.Option(300, help="steps per rollout"),
-    skip: int = typer.Option(100, help="first steps of each rollout left out of its description"),
-    seed: int = typer.Option(700_000),
+    rewards: int = typer.Option(_REPERTOIRE.rewards, help="z's of random linear state rewards (every second one "
+                                "sparse)"),
+    windows: int = typer.Option(_REPERTOIRE.windows, help="z's that distribution-match a window of the grounding "
+                                "rollouts"),
+    episodes: int = typer.Option(_REPERTOIRE.episodes, help="rollouts per z, from different seeded resets"),
+    horizon: int = typer.Option(_REPERTOIRE.horizon, help="steps per rollout"),
+    skip: int = typer.Option(_REPERTOIRE.skip, help="first steps of each rollout left out of its description"),
+    seed: int = typer.Option(_REPERTOIRE.seed),
 ) -> None:
     """Propose reward-free z's and observe what each does: the table the repertoire method retrieves from."""
     import time
 
     from .artifacts import repertoire_dir
-    from .imitate.repertoire import RepertoireConfig
     from .pipeline import ArtefactError, RLZero
 
     check_domain(domain)

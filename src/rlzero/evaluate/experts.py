@@ -17,13 +17,14 @@ sampled episodes scores 0.35 (RND rarely gets up).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..data import Dataset
 from ..data.render import render_physics
-from ..envs import make
+from ..envs import get_domain, make
 from .rollout import rollout
 
 
@@ -147,3 +148,25 @@ def policy_clip(domain: str, policy, task: str, *, seed: int, length: int = 64, 
     start += skip + 1  # rewards[i] scores the state after step i
     return ExpertClip(domain, f"{task} ({label})", seed, start, mean, 1, runs.physics[0, start : start + length],
                       runs.states[0, start : start + length])
+
+
+def policy_clips(domain: str, policy, task: str, reference: float, *, count: int, seed: int, min_share: float,
+                 skipped: list[dict] | None = None, label: str = "policy") -> Iterator[ExpertClip]:
+    """``count`` clips of ``policy`` doing ``task``, the i-th from the episode of seed ``seed + 100 i``: an
+    episode whose best window earns less a step than ``min_share`` of ``reference`` (the policy's return)
+    never did the task, is noted in ``skipped`` and replaced by the next seed. Raises after 3 ``count``
+    episodes without enough clips."""
+    floor = min_share * reference / get_domain(domain).spec.episode_length
+    found = 0
+    for i in range(3 * count):
+        clip = policy_clip(domain, policy, task, seed=seed + 100 * i, label=label)
+        if clip.mean_reward < floor:
+            if skipped is not None:
+                skipped.append({"clip_seed": clip.episode, "clip_mean_reward": clip.mean_reward})
+            continue
+        yield clip
+        found += 1
+        if found == count:
+            return
+    raise RuntimeError(f"{domain} {task}: only {found} of {3 * count} episodes had a window of mean reward "
+                       f"{floor:.3f}")

@@ -30,6 +30,7 @@ from ..bfm import FBModel
 from ..bfm.model import z_from_weighted_b
 from ..evaluate.rollout import rollout
 from ..files import TABLE_KEYS, read_table_folder, save_table_folder
+from .configs import RepertoireConfig
 
 FORMAT, VERSION = "rlzero.repertoire", 1
 TABLE_FILE, META_FILE = "repertoire.safetensors", "repertoire.json"
@@ -39,24 +40,6 @@ FAMILIES = ("dense reward", "sparse reward", "matching of a grounding window", "
 
 class RepertoireError(RuntimeError):
     """A repertoire that is missing, damaged, of another domain or of another model."""
-
-
-@dataclass(frozen=True)
-class RepertoireConfig:
-    rewards: int = 768  # random linear state rewards; every second one on 1-3 state dimensions
-    windows: int = 256  # matching z's of grounding windows
-    window: int = 32  # grounding rows per window (64 steps at the sets' stride of 2)
-    episodes: int = 2  # rollouts per z, from different resets
-    horizon: int = 300
-    skip: int = 100  # the transient from a reset, left out of the description
-    batch: int = 64  # episodes in lockstep
-    seed: int = 700_000  # resets and proposals: apart from every evaluation's seeds
-
-    def __post_init__(self) -> None:
-        if self.horizon <= self.skip:
-            raise ValueError(f"horizon ({self.horizon}) must exceed skip ({self.skip})")
-        if min(self.rewards, self.windows) < 0 or min(self.episodes, self.window, self.batch) < 1:
-            raise ValueError("rewards and windows must be >= 0; episodes, window and batch >= 1")
 
 
 def describe(states: np.ndarray, mean: np.ndarray, std: np.ndarray) -> np.ndarray:
