@@ -105,6 +105,25 @@ def test_search_imitation_scores_every_candidate(artefacts, monkeypatch):
     assert np.isclose(np.linalg.norm(result.z), np.sqrt(8), atol=1e-3)
 
 
+def test_the_grounding_rollouts_z_s_are_refused_to_another_fb_model(artefacts, tmp_path, monkeypatch):
+    import json
+    import shutil
+
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
+    rz = RLZero.load("walker")
+    assert rz.projector.grounding.meta["model_sha256"] == rz.model.sha256  # `rlzero ground` records its model
+    shutil.copytree(artefacts / "walker", tmp_path / "walker")
+    meta_path = tmp_path / "walker" / "grounding" / "grounding.json"
+    meta = json.loads(meta_path.read_text())
+    meta_path.write_text(json.dumps({**meta, "model_sha256": "0" * 64}))
+    monkeypatch.setenv("RLZERO_ARTIFACTS", str(tmp_path))
+    other = RLZero.load("walker")
+    assert other.from_video(artefacts / "clip.mp4", method="closed_form", with_frames=False).z.shape == (8,)
+    for use in (lambda: other.from_video(artefacts / "clip.mp4", method="search"), other.build_repertoire):
+        with pytest.raises(ArtefactError, match="rolled out with another FB model .*rlzero ground --domain walker"):
+            use()
+
+
 def test_the_repertoire_is_built_by_the_cli_and_retrieved_from_by_a_request(artefacts, monkeypatch):
     monkeypatch.setenv("RLZERO_ARTIFACTS", str(artefacts))
     with pytest.raises(ArtefactError, match="rlzero repertoire --domain walker --publish"):

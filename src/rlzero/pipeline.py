@@ -235,6 +235,7 @@ class RLZero:
         if method != "search":
             z = infer_z(self.model, projection.states, method, self.dataset_states, self.projector.embed)
             return Policy(self.model, z), {"method": method}
+        self._check_grounding_model("the search method")
         candidates = {"closed form": infer_z(self.model, projection.states, "closed_form")}
         candidates.update(self.projector.candidates(projection))
         rows, first, counts = np.unique(projection.indices, return_index=True, return_counts=True)
@@ -243,6 +244,15 @@ class RLZero:
         found = search_z(self.model, candidates, projection.states, self.projector.embed)
         return Policy(self.model, found.z), {"method": method, "chosen": found.name,
                          "scores": {k: round(v, 3) for k, v in found.scores.items()}}
+
+    def _check_grounding_model(self, what: str) -> None:
+        """``what`` takes z's from the grounding rollouts: refuse them if another FB model made them."""
+        grounding = getattr(self.projector, "grounding", None)
+        if grounding is not None:
+            try:
+                grounding.check_model(self.model.sha256, what)
+            except GroundingError as exc:
+                raise ArtefactError(str(exc)) from exc
 
     def kernel_sample(self) -> KernelSample:
         """rho as the kernel method reads it, computed on the first kernel request and kept."""
@@ -282,6 +292,7 @@ class RLZero:
         if grounding is None:
             raise ArtefactError("a repertoire is built from the grounding set; load the pipeline with its default "
                                 "encoder")
+        self._check_grounding_model("a repertoire")
 
         def match(states: np.ndarray) -> np.ndarray:
             return self.matching_sample().z(self.model, states, self.matching)

@@ -33,7 +33,8 @@ from ..data.balance import cluster_balanced_weights
 from ..encoders.state_cnn import StateEncoder
 from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
 from ..envs import get_domain, make
-from ..files import TABLE_KEYS, atomic_write_text, file_sha256, read_table_folder, save_table_folder, save_tensors
+from ..files import (TABLE_KEYS, WEIGHTS_FILE, atomic_write_text, file_sha256, read_table_folder, save_table_folder,
+                     save_tensors)
 
 GROUNDING_FORMAT = "rlzero-grounding"
 GROUNDING_VERSION = 1
@@ -164,10 +165,11 @@ class GroundingSet:
         return len(self.states)
 
     @classmethod
-    def from_rollouts(cls, rollouts: Rollouts, stride: int, cfg: GroundingConfig, model_dir: str) -> GroundingSet:
+    def from_rollouts(cls, rollouts: Rollouts, stride: int, cfg: GroundingConfig, model_dir: str,
+                      model_sha256: str = "") -> GroundingSet:
         keep = rollouts.step % stride == 0
         nq = qpos_dim(rollouts.domain)
-        meta = {"config": asdict(cfg), "stride": stride, "model": model_dir,
+        meta = {"config": asdict(cfg), "stride": stride, "model": model_dir, "model_sha256": model_sha256,
                 "source": "rollouts of the FB model (random and goal z), no task reward"}
         return cls(rollouts.domain, rollouts.states[keep], rollouts.physics[keep, :nq].astype(np.float32),
                    rollouts.episode[keep], rollouts.step[keep], rollouts.segment[keep], rollouts.z, meta)
@@ -198,6 +200,16 @@ class GroundingSet:
         top = segments[np.argsort(-counts, kind="stable")[:n]]
         return {f"retrieved z (stretch {int(s)})": self.z[s] for s in top}
 
+    def check_model(self, model_sha256: str, what: str) -> None:
+        """Refuse to hand the rollouts' z's (``what`` needs them) to another FB model than the one that made them:
+        a z means nothing to another model's actor. A set that records no model (made before session 34) passes."""
+        made_with = self.meta.get("model_sha256", "")
+        if made_with and made_with != model_sha256:
+            raise GroundingError(f"{what} uses the z's of the {self.domain} grounding set, which was rolled out with "
+                                 f"another FB model (weights {made_with[:16]}..., this one {model_sha256[:16]}...); "
+                                 f"rebuild the set for this model with `rlzero ground --domain {self.domain} --model "
+                                 f"DIR --publish`")
+
     def physics(self, rows: np.ndarray) -> np.ndarray:
         """Physics states of ``rows`` (velocities zero), for rendering the retrieved poses."""
         return physics_from_qpos(self.domain, self.qpos[np.asarray(rows)])
@@ -208,7 +220,7 @@ def _describe_model(model_dir: Path) -> str:
     the sha256 of its weights."""
     from ..artifacts import artifacts_root
 
-    weights = file_sha256(model_dir / "model.safetensors")[:16]
+    weights = file_sha256(model_dir / WEIGHTS_FILE)[:16]
     where = model_dir.resolve()
     root = artifacts_root().resolve()
     return f"{where.relative_to(root) if where.is_relative_to(root) else where} (weights sha256 {weights}...)"
@@ -261,7 +273,8 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
             backward = model.backward_raw
         encoder = train_state_encoder(rollouts, train, run, progress=progress, backward=backward)
-    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir))
+    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir),
+                                           file_sha256(model_dir / WEIGHTS_FILE))
     if publish is not None:
         root = Path(publish) / domain
         grounding.save(root / "grounding")
