@@ -13,6 +13,7 @@ Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned 
 replayed), ``captions`` (the nearest captioned grounding clips, imitated in closed form),
 ``captions-search`` (the same clips, z chosen by a simulated look-ahead: seconds, not milliseconds),
 ``captions-kernel`` (the same clips, reward inference on their kernel density, :mod:`rlzero.imitate.kernel`),
+``captions-profile`` (the same clips, reward inference on their state profile, :mod:`rlzero.imitate.profile`),
 ``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
 the text bridge to the video model, its imagined clip projected and imitated; walker and stickman, the
 domains with a bridge; ``imagine-kernel`` imitates the clip with the kernel) and ``random`` (the bar: the
@@ -48,8 +49,8 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2")
-ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "mapper", "imagine", "imagine-kernel",
-          "random")
+ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
+          "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
 
 
