@@ -35,10 +35,9 @@ RESULTS = Path(__file__).parent / "results"
 SPEED_DIM = {"walker": 16, "cheetah": 8, "quadruped": 44, "stickman": 32}
 
 
-def task_speeds(rz: RLZero, j: int, task: str, args: argparse.Namespace) -> dict:
+def task_speeds(rz: RLZero, inference: InferenceData, j: int, task: str, args: argparse.Namespace) -> dict:
     """Every clip's mean true and predicted forward speed under each condition."""
     domain, dim = rz.domain, SPEED_DIM[rz.domain]
-    inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE)
     z_r = rz.model.reward_inference(inference.states, inference.rewards[task])
     reference = Policy(rz.model, z_r).rollout(task=task, episodes=args.episodes, seed=1000).mean
     clips = []
@@ -93,8 +92,9 @@ def main() -> None:
     results = {}
     for domain in args.domains:
         rz = RLZero.load(domain)
+        inference = InferenceData.load(bfm_dir(domain) / INFERENCE_FILE, domain)
         for j, task in enumerate(TASKS[domain]):
-            results[domain, task] = task_speeds(rz, j, task, args)
+            results[domain, task] = task_speeds(rz, inference, j, task, args)
     command = (f"python benchmarks/speed_reading.py --domains {' '.join(args.domains)} --clips {args.clips} "
                f"--seed {args.seed} --min-clip-share {args.min_clip_share:g} --conditions {' '.join(args.conditions)}")
     keyed = {f"{d} {t}": r for (d, t), r in results.items()}

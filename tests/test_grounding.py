@@ -301,7 +301,7 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
     g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", cfg)
     train = TrainConfig(segments=3, segment_length=10, steps=1, batch=4, holdout=0.34,
                         mix=RenderMix(default_quality=0.0, sizes=(64,)))
-    monkeypatch.setattr(g, "_describe_model", lambda model_dir: "tiny")
+    monkeypatch.setattr(g, "_describe_model", lambda model_dir: ("tiny", "0" * 64))
     built = g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
     assert len(built) == len(rollouts.states) // 2
     weights = tmp_path / "run" / "encoder" / "model.safetensors"

@@ -215,15 +215,16 @@ class GroundingSet:
         return physics_from_qpos(self.domain, self.qpos[np.asarray(rows)])
 
 
-def _describe_model(model_dir: Path) -> str:
-    """The FB model a set was rolled out with: its folder (relative to the artefacts when inside them) and
-    the sha256 of its weights."""
+def _describe_model(model_dir: Path) -> tuple[str, str]:
+    """The FB model a set was rolled out with: its folder (relative to the artefacts when inside them) with the
+    start of its weights' sha256, for people; and the whole sha256, for :meth:`GroundingSet.check_model`."""
     from ..artifacts import artifacts_root
 
-    weights = file_sha256(model_dir / WEIGHTS_FILE)[:16]
+    weights = file_sha256(model_dir / WEIGHTS_FILE)
     where = model_dir.resolve()
     root = artifacts_root().resolve()
-    return f"{where.relative_to(root) if where.is_relative_to(root) else where} (weights sha256 {weights}...)"
+    shown = where.relative_to(root) if where.is_relative_to(root) else where
+    return f"{shown} (weights sha256 {weights[:16]}...)", weights
 
 
 def _check_resumed(path: Path, what: str, stored: dict, asked: dict, ignore: tuple[str, ...] = ()) -> None:
@@ -273,8 +274,7 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
             backward = model.backward_raw
         encoder = train_state_encoder(rollouts, train, run, progress=progress, backward=backward)
-    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, _describe_model(model_dir),
-                                           file_sha256(model_dir / WEIGHTS_FILE))
+    grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, *_describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
         grounding.save(root / "grounding")
