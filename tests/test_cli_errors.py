@@ -159,7 +159,8 @@ def test_ray_without_ray_installed_says_what_to_install(monkeypatch):
                                                   ("--max-minutes", "0", "--max-minutes positive"),
                                                   ("--crop", "1.5", "--crop in (0, 1]"),
                                                   ("--stack-gap", "0", "--stack-gap must be positive"),
-                                                  ("--b-weight", "-1", "--b-weight must be 0 or positive")])
+                                                  ("--b-weight", "-1", "--b-weight must be 0 or positive"),
+                                                  ("--coverage", "-1", "--coverage must be 0 or positive")])
 def test_ground_refuses_bad_encoder_settings_before_any_work(tmp_path, option, value, named):
     err = _run("ground", "--domain", "walker", "--run", str(tmp_path / "run"), option, value)
     assert named in err and not (tmp_path / "run").exists()

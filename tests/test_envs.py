@@ -21,6 +21,22 @@ def test_dimensions_and_frame(domain):
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
+def test_observation_entries_tile_the_state_and_name_its_velocities(domain):
+    env = make(domain, seed=0)
+    entries = env.observation_entries()
+    spans = sorted((s.start, s.stop) for s in entries.values())
+    assert spans[0][0] == 0 and spans[-1][1] == env.spec.state_dim
+    assert all(a[1] == b[0] for a, b in zip(spans, spans[1:])), "entries must tile the flat state"
+    velocity = [name for name in entries if "velocity" in name]
+    assert velocity == (["torso_velocity"] if domain == "quadruped" else ["velocity"])
+    if domain == "quadruped":  # the torso's own velocimeter, after the 44 egocentric joint numbers
+        assert entries["torso_velocity"] == slice(44, 47)
+    else:  # the joint velocities themselves
+        state = env.reset()
+        np.testing.assert_array_equal(state[entries["velocity"]], env.physics.data.qvel.astype(np.float32))
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
 def test_frames_from_the_kept_cameras_equal_dm_controls_own_render(domain):
     env = make(domain, seed=0)
     env.reset()

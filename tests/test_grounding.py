@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -294,11 +294,49 @@ def test_rendered_segments_are_reused_only_for_the_same_render_mix(rollouts, tmp
     assert {s["quality"] for s in settings} == {"default"}  # rendered again, not the fast frames of the first mix
 
 
+def test_extended_rollouts_renumber_the_episodes_and_segments_they_add(rollouts):
+    both = rollouts.extended(rollouts)
+    assert len(both.states) == 2 * len(rollouts.states) and len(both.z) == 2 * len(rollouts.z)
+    assert both.episode[len(rollouts.states):].min() == rollouts.episode.max() + 1
+    np.testing.assert_array_equal(both.z[both.segment[-1]], rollouts.z[rollouts.segment[-1]])
+    with pytest.raises(ValueError, match="cannot join cheetah rollouts to walker"):
+        rollouts.extended(replace(rollouts, domain="cheetah"))
+
+
+def test_extra_episodes_train_the_encoder_alone_and_resume_checked(rollouts, tmp_path, monkeypatch):
+    from rlzero.project import grounding as g
+
+    cfg = GroundingConfig(episodes=3, z_every=100, batch=3, seed=1)
+    g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", {"config": asdict(cfg)})
+    train = TrainConfig(segments=4, segment_length=10, steps=1, batch=4, holdout=0.34,
+                        mix=RenderMix(default_quality=0.0, sizes=(64,)))
+    monkeypatch.setattr(g, "_describe_model", lambda model_dir: ("tiny", "0" * 64))
+    made = []
+
+    def first_episode(base):
+        made.append(1)
+        keep = base.episode == base.episode[0]
+        return g.Rollouts(base.domain, base.states[keep], base.physics[keep], base.episode[keep] * 0,
+                          base.step[keep], base.segment[keep] - base.segment[keep].min(), base.z[:10])
+
+    extra = g.ExtraEpisodes({"coverage": 1}, first_episode)
+    built = g.build("walker", tmp_path / "run", cfg=cfg, train=train, extra=extra, progress=False)
+    assert len(built) == len(rollouts.states) // 2  # the set is the rollouts' own
+    encoder = StateEncoder.load(tmp_path / "run" / "encoder")
+    assert encoder.training["extra"] == {"coverage": 1}
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, extra=extra, progress=False)
+    assert made == [1], "resumed: the saved extra episodes are reused"
+    with pytest.raises(GroundingError, match=r"extra episodes made with coverage 1 \(asked 2\)"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=train, extra=g.ExtraEpisodes({"coverage": 2}, first_episode))
+    with pytest.raises(GroundingError, match=r"an encoder made with extra \{'coverage': 1\} \(asked None\)"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
+
+
 def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts, tmp_path, monkeypatch):
     from rlzero.project import grounding as g
 
     cfg = GroundingConfig(episodes=3, z_every=100, batch=3, seed=1)
-    g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", cfg)
+    g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", {"config": asdict(cfg)})
     train = TrainConfig(segments=3, segment_length=10, steps=1, batch=4, holdout=0.34,
                         mix=RenderMix(default_quality=0.0, sizes=(64,)))
     monkeypatch.setattr(g, "_describe_model", lambda model_dir: ("tiny", "0" * 64))

@@ -9,9 +9,9 @@ import pytest
 
 from rlzero.evaluate.rollout import rollout
 from rlzero.imitate.repertoire import (FAMILIES, META_FILE, TABLE_FILE, Repertoire, RepertoireConfig, RepertoireError,
-                                       build_repertoire, describe)
+                                       build_repertoire, coverage_episodes, coverage_rows, describe, motion_dims)
 
-from test_grounding import tiny_model
+from test_grounding import rollouts, tiny_model  # noqa: F401 (rollouts: a fixture)
 
 CFG = RepertoireConfig(rewards=4, windows=2, window=4, episodes=1, horizon=12, skip=4, batch=3, seed=5)
 
@@ -85,3 +85,37 @@ def test_bad_configs_are_refused():
         RepertoireConfig(horizon=50, skip=50)
     with pytest.raises(ValueError, match=">= 1"):
         RepertoireConfig(episodes=0)
+
+
+def _table_with_speeds(speeds: list[float], posture: list[float]) -> Repertoire:
+    """Walker rows described by a forward speed (state dim 16) and a posture number (dim 0), nothing else."""
+    stats = np.zeros((len(speeds), 48), np.float32)
+    stats[:, 16], stats[:, 0] = speeds, posture
+    return Repertoire("walker", np.eye(len(speeds), 8, dtype=np.float32), stats, np.zeros(len(speeds), np.int64),
+                      np.zeros(24, np.float32), np.ones(24, np.float32), {})
+
+
+def test_motion_dims_are_the_walkers_joint_velocities():
+    assert motion_dims("walker").tolist() == list(range(15, 24))
+
+
+def test_coverage_picks_the_least_covered_motion_first_then_spreads_and_ignores_posture():
+    # row 0 holds still in a pose far from everything; rows 1 and 2 run alike; row 3 runs backwards
+    table = _table_with_speeds([0.1, 5.0, 4.9, -3.0], [100.0, 0.0, 0.0, 0.0])
+    covered = np.zeros((1, 48), np.float32)  # the data holds standing still
+    assert coverage_rows(table, covered, motion_dims("walker"), 2) == [1, 3]  # not the near-copy 2, not the pose
+    assert coverage_rows(table, covered, np.arange(24), 1) == [0]  # over every dimension the pose would win
+    with pytest.raises(ValueError, match="has 4 rows; 5 asked"):
+        coverage_rows(table, covered, motion_dims("walker"), 5)
+
+
+def test_coverage_episodes_are_seeded_whole_episodes_of_the_picked_zs(built, rollouts):  # noqa: F811
+    model, _, table = built
+    extra = coverage_episodes(model, table, rollouts, 2, seed=11)
+    assert extra.states.shape == (2000, 24) and extra.physics.shape == (2000, 18)
+    assert extra.episode.tolist() == [0] * 1000 + [1] * 1000 and extra.segment.tolist() == extra.episode.tolist()
+    assert extra.step[:1000].tolist() == list(range(1000))
+    again = rollout("walker", lambda s, z=extra.z[1]: model.act(s, z[None].repeat(len(s), 0)), episodes=1, seed=12,
+                    steps=5)
+    np.testing.assert_allclose(extra.states[1000:1005], again.states[0, :5], atol=1e-6)
+    assert any(np.allclose(extra.z[1], z) for z in table.z)

@@ -163,13 +163,15 @@ def segment_starts(rollouts, cfg: TrainConfig, rng: np.random.Generator) -> tupl
 
 
 def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True,
-                        backward: Callable[[torch.Tensor], torch.Tensor] | None = None) -> StateEncoder:
+                        backward: Callable[[torch.Tensor], torch.Tensor] | None = None,
+                        record: dict | None = None) -> StateEncoder:
     """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save.
 
     ``backward``: the FB model's B on raw states, needed when ``cfg.b_weight`` > 0. Imitation uses a clip
     only through the mean of B over its predicted states, and standardised state error weighs every
     dimension alike (the quadruped's 24 force sensors, which no frame shows, as much as its height), so
-    the B term asks the CNN for the state error that changes B.
+    the B term asks the CNN for the state error that changes B. ``record``: more to keep in the encoder's
+    training record (how extra episodes were made, for a resumed build to check).
     """
     if cfg.b_weight > 0 and backward is None:
         raise ValueError(f"b_weight {cfg.b_weight:g} needs the FB model's B (backward=)")
@@ -247,7 +249,7 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
                         "held_out_episode_ids": sorted(int(e) for e in held_episodes), "final_loss": log[-1]["loss"],
                         "held_out_mse": float((residual**2).mean()),
                         "render_settings": dict(Counter(f"{s['quality']}-{s['size']}" + ("-h264" if "h264" in s else "")
-                                                        for s in settings))}
+                                                        for s in settings)), **(record or {})}
     encoder.save(out / "encoder")
     atomic_write_text(out / "train_log.json", json.dumps(log))
     return encoder

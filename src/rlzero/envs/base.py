@@ -112,6 +112,14 @@ class Env:
         """The proprioceptive state of the current physics (after :meth:`set_physics_state`, too)."""
         return flatten_observation(self._env.task.get_observation(self.physics))
 
+    def observation_entries(self) -> dict[str, slice]:
+        """Where each named entry of the observation (``velocity``, ``height``, ...) sits in the flat state."""
+        entries, start = {}, 0
+        for name, value in self._env.task.get_observation(self.physics).items():
+            entries[name] = slice(start, start + int(np.size(value)))
+            start += int(np.size(value))
+        return entries
+
     def render(self, size: int = FRAME_SIZE) -> np.ndarray:
         """A (size, size, 3) frame from the domain's camera. One camera per size is kept, because
         ``physics.render`` allocates a new MuJoCo scene at every call; kept cameras render fast 64 px frames

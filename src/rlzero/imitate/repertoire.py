@@ -28,8 +28,10 @@ import torch
 
 from ..bfm import FBModel
 from ..bfm.model import z_from_weighted_b
+from ..envs import make
 from ..evaluate.rollout import rollout
 from ..files import TABLE_KEYS, read_table_folder, save_table_folder
+from ..project.grounding import Rollouts
 from .configs import RepertoireConfig
 
 FORMAT, VERSION = "rlzero.repertoire", 1
@@ -96,6 +98,49 @@ class Repertoire:
         rest = {k: v for k, v in meta.items() if k not in (*TABLE_KEYS, "families")}
         return cls(str(meta["domain"]), t["z"], t["stats"].astype(np.float32), t["family"].astype(np.int64),
                    t["mean"], t["std"], rest)
+
+
+def motion_dims(domain: str) -> np.ndarray:
+    """The state dimensions of the observation entries named for a velocity: their means over a stretch of
+    behaviour are the motion it sustains (walking forward, backing up, spinning), the rest being posture."""
+    entries = make(domain).observation_entries()
+    return np.concatenate([np.arange(s.start, s.stop) for name, s in entries.items() if "velocity" in name])
+
+
+def coverage_rows(table: Repertoire, covered: np.ndarray, dims: np.ndarray, count: int) -> list[int]:
+    """Rows picked one by one, each the behaviour described farthest (over the means of ``dims``) from
+    ``covered`` (descriptions of what data already holds) and from the rows picked before it."""
+    if count > len(table):
+        raise ValueError(f"the {table.domain} repertoire has {len(table)} rows; {count} asked")
+    stats = table.stats[:, dims].astype(np.float64)
+    held = np.asarray(covered, np.float64)[:, dims]
+    gap = np.min(((stats[:, None] - held[None]) ** 2).sum(-1), axis=1)
+    rows: list[int] = []
+    for _ in range(count):
+        row = int(np.argmax(gap))
+        rows.append(row)
+        gap = np.minimum(gap, ((stats - stats[row]) ** 2).sum(-1))
+    return rows
+
+
+def coverage_episodes(model: FBModel, table: Repertoire, base: Rollouts, count: int, seed: int) -> Rollouts:
+    """One episode from a seeded reset of each of the ``count`` sustained motions of ``table`` that ``base``
+    covers least (:func:`coverage_rows`; ``base`` described by the last 200 steps of each of its z's stretches).
+
+    The state encoder learns to read speed only from fast motion it has seen, and rollouts of random and goal
+    z's rarely run (its speed read on cheetah run clips 0.5 of 4.6 m/s, docs/results.md); the repertoire's
+    runners, backers and spinners are the motion a video brings that those rollouts lack."""
+    covered = np.stack([describe(base.states[base.segment == s][-200:], table.mean, table.std)
+                        for s in np.unique(base.segment)])
+    rows = coverage_rows(table, covered, motion_dims(table.domain), count)
+    z = table.z[rows]
+    runs = rollout(table.domain, lambda s: model.act(s, z), episodes=count, seed=seed)
+    length = runs.states.shape[1] - 1  # the state after the last action has no physics row
+    return Rollouts(table.domain, runs.states[:, :length].reshape(count * length, -1).astype(np.float32),
+                    runs.physics[:, :length].reshape(count * length, -1),
+                    np.repeat(np.arange(count, dtype=np.int32), length),
+                    np.tile(np.arange(length, dtype=np.int32), count),
+                    np.repeat(np.arange(count, dtype=np.int32), length), z.astype(np.float32))
 
 
 def propose(model: FBModel, sample: np.ndarray, windows: list[np.ndarray], cfg: RepertoireConfig,

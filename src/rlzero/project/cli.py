@@ -12,6 +12,8 @@ from ..cli_common import check_domain, fail
 
 DEFAULT_ENCODER = "pixels"
 DEFAULT_KIND = "ivf"
+#: resets of the --coverage episodes (plus --seed): apart from every evaluation's seeds
+COVERAGE_SEED = 212_000
 
 
 def _encoder(name: str, model: str | None, mirror: bool = False):
@@ -158,6 +160,10 @@ def ground(
                                         "(0: uniformly)"),
     b_weight: float = typer.Option(0.0, help="also fit the FB model's B of the predicted states, with this weight "
                                               "(0: states only)"),
+    coverage: int = typer.Option(0, help="also train the encoder on one episode each of this many of the "
+                                         "repertoire's sustained motions that the rollouts cover least (0: none)"),
+    repertoire: Path = typer.Option(None, help="the repertoire --coverage picks from (default: "
+                                               "artifacts/<domain>/repertoire)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -168,13 +174,15 @@ def ground(
     from ..artifacts import artifacts_root
     from ..encoders import EncoderError
     from ..encoders.state_cnn_trainer import TrainConfig
+    from ..imitate.repertoire import RepertoireError
     from .grounding import GroundingConfig, GroundingError, build
 
     check_domain(domain)
     if min(episodes, z_every, stride, segments, segment_length, steps, stack_gap) < 1:
         fail("--episodes, --z-every, --stride, --segments, --segment-length, --steps and --stack-gap must be positive")
-    if min(goal_balance, balance) < 0:
-        fail(f"--goal-balance and --balance must be 0 or a number of clusters, got {goal_balance} and {balance}")
+    if min(goal_balance, balance, coverage) < 0:
+        fail(f"--goal-balance, --balance and --coverage must be 0 or positive, got {goal_balance}, {balance} and "
+             f"{coverage}")
     if b_weight < 0:
         fail(f"--b-weight must be 0 or positive, got {b_weight:g}")
     if size < 32 or pool < 0 or max_minutes <= 0 or not 0 < crop <= 1:
@@ -182,17 +190,35 @@ def ground(
              f"{size}, {pool}, {max_minutes:g} and {crop:g}")
     torch.set_num_threads(1)  # small nets: one thread, so two builds share two cores
     try:
+        extra = coverage_extra(domain, coverage, repertoire, model, seed) if coverage else None
         grounding = build(domain, run or Path("runs/grounding") / domain,
                           cfg=GroundingConfig(episodes=episodes, z_every=z_every, seed=seed, goal_balance=goal_balance),
                           train=TrainConfig(segments=segments, segment_length=segment_length, steps=steps, seed=seed,
                                             stack_gap=stack_gap, size=size, pool=pool, crop=crop,
                                             balance=balance, max_minutes=max_minutes, b_weight=b_weight),
                           stride=stride,
-                          model_dir=model, publish=artifacts_root() if publish else None)
-    except (EncoderError, GroundingError, ValueError, OSError) as exc:
+                          model_dir=model, publish=artifacts_root() if publish else None, extra=extra)
+    except (EncoderError, GroundingError, RepertoireError, ValueError, OSError) as exc:
         fail(str(exc))
     typer.echo(f"{domain}: grounding set of {len(grounding):,} states"
                f"{' published under ' + str(artifacts_root() / domain) if publish else ''}")
+
+
+def coverage_extra(domain: str, count: int, repertoire: Path | None, model: Path | None, seed: int):
+    """The ``--coverage`` episodes as a build stage: the repertoire and model are opened now, so a missing or
+    mismatched one fails before any rollout."""
+    from ..artifacts import bfm_dir, repertoire_dir
+    from ..bfm import FBModel
+    from ..files import file_sha256
+    from ..imitate.repertoire import TABLE_FILE, Repertoire, coverage_episodes
+    from .grounding import ExtraEpisodes
+
+    fb = FBModel.load(model or bfm_dir(domain), expected_domain=domain)
+    folder = repertoire or repertoire_dir(domain)
+    table = Repertoire.load(folder, domain, model_sha256=fb.sha256)
+    resets = COVERAGE_SEED + seed
+    meta = {"coverage": count, "seed": resets, "repertoire_sha256": file_sha256(Path(folder) / TABLE_FILE)}
+    return ExtraEpisodes(meta, lambda base: coverage_episodes(fb, table, base, count, resets))
 
 
 def register(app: typer.Typer) -> None:

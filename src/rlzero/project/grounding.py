@@ -20,6 +20,7 @@ every ``stride``-th step in fp16 with the joint positions for rendering the pict
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -72,6 +73,27 @@ class Rollouts:
     segment: np.ndarray  # (N,) int32, row of ``z`` that was acting at this step
     z: np.ndarray  # (segments, z_dim) float32: the z of each stretch of ``z_every`` steps
 
+    def extended(self, other: Rollouts) -> Rollouts:
+        """These rollouts followed by ``other``'s, its episode and segment ids renumbered after these."""
+        if other.domain != self.domain:
+            raise ValueError(f"cannot join {other.domain} rollouts to {self.domain} ones")
+        first_episode, first_segment = int(self.episode.max()) + 1, len(self.z)
+        return Rollouts(self.domain, np.concatenate([self.states, other.states]),
+                        np.concatenate([self.physics, other.physics]),
+                        np.concatenate([self.episode, other.episode + first_episode]),
+                        np.concatenate([self.step, other.step]),
+                        np.concatenate([self.segment, other.segment + first_segment]),
+                        np.concatenate([self.z, other.z]))
+
+
+@dataclass(frozen=True)
+class ExtraEpisodes:
+    """Episodes the state encoder trains on besides the set's own rollouts, which they do not join: ``make``
+    rolls them out given those rollouts, and ``meta`` says how, so that a resumed build can check it."""
+
+    meta: dict
+    make: Callable[[Rollouts], Rollouts]
+
 
 def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, progress: bool = False) -> Rollouts:
     """Episodes of pi_z with z switched every ``cfg.z_every`` steps, ``cfg.batch`` episodes in lockstep."""
@@ -114,19 +136,20 @@ def roll_out(model: FBModel, cfg: GroundingConfig, goal_states: np.ndarray, prog
                     arrays["segment"], np.stack(z_table).astype(np.float32))
 
 
-def save_rollouts(rollouts: Rollouts, path: Path, cfg: GroundingConfig) -> None:
+def save_rollouts(rollouts: Rollouts, path: Path, record: dict) -> None:
+    """The rollouts, then a json beside them with ``record`` (how they were made; ``{"config": ...}`` for a set's)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     save_tensors(path, {"states": rollouts.states, "physics": rollouts.physics, "episode": rollouts.episode,
                         "step": rollouts.step, "segment": rollouts.segment, "z": rollouts.z})
-    atomic_write_text(path.with_suffix(".json"), json.dumps({"domain": rollouts.domain, "config": asdict(cfg)}))
+    atomic_write_text(path.with_suffix(".json"), json.dumps({"domain": rollouts.domain, **record}))
 
 
-def load_rollouts(path: Path) -> tuple[Rollouts, GroundingConfig]:
-    """Saved rollouts and the configuration that made them (the json beside, written last)."""
+def load_rollouts(path: Path) -> tuple[Rollouts, dict]:
+    """Saved rollouts and the record of how they were made (the json beside, written last)."""
     t = load_file(str(path))
     meta = json.loads(path.with_suffix(".json").read_text())
-    cfg = GroundingConfig(**meta["config"]) if "config" in meta else GroundingConfig()
-    return Rollouts(meta["domain"], t["states"], t["physics"], t["episode"], t["step"], t["segment"], t["z"]), cfg
+    record = {k: v for k, v in meta.items() if k != "domain"}
+    return Rollouts(meta["domain"], t["states"], t["physics"], t["episode"], t["step"], t["segment"], t["z"]), record
 
 
 def qpos_dim(domain: str) -> int:
@@ -239,11 +262,11 @@ def _check_resumed(path: Path, what: str, stored: dict, asked: dict, ignore: tup
 
 def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train: TrainConfig | None = None,
           stride: int = 2, model_dir: str | Path | None = None, publish: str | Path | None = None,
-          progress: bool = True) -> GroundingSet:
-    """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), the state encoder
-    (rendering and training, ~15-25 min on one core); each stage is skipped when its output exists, so
-    an interrupted build resumes, and the build stops if that output was made with other settings.
-    ``publish``: also write the set and encoder under that artefact root.
+          extra: ExtraEpisodes | None = None, progress: bool = True) -> GroundingSet:
+    """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), ``extra`` episodes for the
+    encoder alone, the state encoder (rendering and training, ~15-25 min on one core); each stage is skipped when
+    its output exists, so an interrupted build resumes, and the build stops if that output was made with other
+    settings. ``publish``: also write the set and encoder under that artefact root.
     """
     from ..artifacts import bfm_dir
     from ..evaluate.zero_shot import INFERENCE_FILE, InferenceData
@@ -254,12 +277,22 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
     path = run / "rollouts.safetensors"
     if path.with_suffix(".json").exists():
         rollouts, stored = load_rollouts(path)
-        _check_resumed(path, "rollouts", asdict(stored), asdict(cfg))
+        _check_resumed(path, "rollouts", stored.get("config", {}), asdict(cfg))
     else:
         model = FBModel.load(model_dir, expected_domain=domain)
         goals = InferenceData.load(model_dir / INFERENCE_FILE, domain).states
         rollouts = roll_out(model, cfg, goals, progress=progress)
-        save_rollouts(rollouts, path, cfg)
+        save_rollouts(rollouts, path, {"config": asdict(cfg)})
+    trained_on, extra_meta = rollouts, None
+    if extra is not None:
+        extra_path, extra_meta = run / "extra.safetensors", json.loads(json.dumps(extra.meta))
+        if extra_path.with_suffix(".json").exists():
+            more, stored = load_rollouts(extra_path)
+            _check_resumed(extra_path, "extra episodes", stored.get("extra", {}), extra_meta)
+        else:
+            more = extra.make(rollouts)
+            save_rollouts(more, extra_path, {"extra": extra_meta})
+        trained_on = rollouts.extended(more)
     encoder_path = run / "encoder"
     if (encoder_path / "config.json").exists():
         encoder = StateEncoder.load(encoder_path, expected_domain=domain)
@@ -268,12 +301,14 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
         except ValueError as exc:
             raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
         _check_resumed(encoder_path, "an encoder", stored, asdict(train), ignore=("max_minutes",))
+        _check_resumed(encoder_path, "an encoder", {"extra": encoder.training.get("extra")}, {"extra": extra_meta})
     else:
         backward = None
         if train.b_weight > 0:
             model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
             backward = model.backward_raw
-        encoder = train_state_encoder(rollouts, train, run, progress=progress, backward=backward)
+        encoder = train_state_encoder(trained_on, train, run, progress=progress, backward=backward,
+                                      record={"extra": extra_meta} if extra_meta else None)
     grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, *_describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
