@@ -126,5 +126,6 @@ def test_default_method_is_the_measured_one_per_domain_and_projector():
     assert default_method("stickman", "pose") == DEFAULT_METHOD  # the pose path was not measured with it
     assert default_method("quadruped", "state-cnn") == default_method("walker", "pose") == "closed_form"
     assert DEFAULT_METHOD == "closed_form"
-    assert default_method("cheetah", "state-cnn") == default_method("walker", "state-cnn") == "matching"
+    assert default_method("walker", "state-cnn") == "matching"
+    assert default_method("cheetah", "state-cnn") == default_method("stickman", "state-cnn") == "repertoire"
     assert {"kernel", "repertoire"} <= set(METHODS)

@@ -87,12 +87,21 @@ def test_bad_configs_are_refused():
         RepertoireConfig(episodes=0)
 
 
-def _table_with_speeds(speeds: list[float], posture: list[float]) -> Repertoire:
+def _table_with_speeds(speeds: list[float], posture: list[float], retrieval: str = "sum") -> Repertoire:
     """Walker rows described by a forward speed (state dim 16) and a posture number (dim 0), nothing else."""
     stats = np.zeros((len(speeds), 48), np.float32)
     stats[:, 16], stats[:, 0] = speeds, posture
     return Repertoire("walker", np.eye(len(speeds), 8, dtype=np.float32), stats, np.zeros(len(speeds), np.int64),
-                      np.zeros(24, np.float32), np.ones(24, np.float32), {})
+                      np.zeros(24, np.float32), np.ones(24, np.float32), {"config": {"retrieval": retrieval}})
+
+
+def test_balanced_retrieval_lets_the_motion_outweigh_a_posture_difference():
+    clip = np.zeros((10, 24), np.float32)
+    clip[:, 16] = 2.0  # walks at the speed of row 0, in the posture of row 1
+    rows = {r: _table_with_speeds([2.0, 0.0], [3.0, 0.0], r).nearest(clip)[0][0] for r in ("sum", "balanced")}
+    assert rows == {"sum": 1, "balanced": 0}
+    with pytest.raises(ValueError, match="retrieval must be one of sum, balanced"):
+        RepertoireConfig(retrieval="max")
 
 
 def test_motion_dims_are_the_walkers_joint_velocities():

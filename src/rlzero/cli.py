@@ -399,6 +399,8 @@ def repertoire(
     episodes: int = typer.Option(_REPERTOIRE.episodes, help="rollouts per z, from different seeded resets"),
     horizon: int = typer.Option(_REPERTOIRE.horizon, help="steps per rollout"),
     skip: int = typer.Option(_REPERTOIRE.skip, help="first steps of each rollout left out of its description"),
+    retrieval: str = typer.Option(_REPERTOIRE.retrieval, help="how a clip is compared with the rows: sum (every "
+                                  "term alike) or balanced (the sustained motion weighs as much as the rest)"),
     seed: int = typer.Option(_REPERTOIRE.seed),
 ) -> None:
     """Propose reward-free z's and observe what each does: the table the repertoire method retrieves from."""
@@ -412,7 +414,7 @@ def repertoire(
         fail("give --out or --publish, not both")
     try:
         cfg = RepertoireConfig(rewards=rewards, windows=windows, episodes=episodes, horizon=horizon, skip=skip,
-                               seed=seed)
+                               seed=seed, retrieval=retrieval)
     except ValueError as exc:
         fail(str(exc))
     start = time.perf_counter()

@@ -66,6 +66,12 @@ is, within its own spread per dimension". From true states it is the best walk i
 against the closed form's 0.72); from the state encoder's predictions it lost in all four domains (walker 0.74 /
 0.49 / 0.60 against matching's 1.05 / 0.83 / 0.87), since the encoder halves forward speed. No default changed.
 
+Session 35 moved the cheetah to the ``repertoire``, with three changes that let it see speed: a state encoder that
+also trained on the repertoire's 50 least-covered sustained motions (``rlzero ground --coverage 50``), rows described
+over 1000-step rollouts (300 steps overstated what a row sustains), and ``retrieval="balanced"`` (the motion's terms
+weigh as much as posture and spread together). On dm_control 240x320 mp4 clips it earned run / walk 1.63 / 0.71
+against matching's 0.38 / 0.78 (dev), and 1.66 / 0.81 against 0.29 / 0.70 on fresh clips, in 0.1-0.3 s.
+
 Imagined clips are imitated in closed form too (``IMAGINED_METHOD``): on held-out walker expert clips
 (benchmarks/results/imagine_chain_walker.md, measured with the earlier frame index), the imagined clip
 earned 497 / 238 on stand / walk in closed form against 413 / 99 with the discriminator.
@@ -79,7 +85,7 @@ METHODS = ("closed_form", "discriminator", "kernel", "matching", "profile", "rep
 DEFAULT_METHOD = "closed_form"
 IMAGINED_METHOD = "closed_form"
 #: (domain, projector) pairs whose measured best method is not the default (see the module docstring)
-MEASURED_METHODS = {("stickman", "state-cnn"): "repertoire", ("cheetah", "state-cnn"): "matching",
+MEASURED_METHODS = {("stickman", "state-cnn"): "repertoire", ("cheetah", "state-cnn"): "repertoire",
                     ("walker", "state-cnn"): "matching"}
 
 

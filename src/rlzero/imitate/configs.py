@@ -6,6 +6,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
+RETRIEVALS = ("sum", "balanced")
+
+
 @dataclass(frozen=True)
 class RepertoireConfig:
     """How a repertoire (:mod:`rlzero.imitate.repertoire`) proposes z's and observes them."""
@@ -18,8 +21,13 @@ class RepertoireConfig:
     skip: int = 100  # the transient from a reset, left out of the description
     batch: int = 64  # episodes in lockstep
     seed: int = 700_000  # resets and proposals: apart from every evaluation's seeds
+    #: how a clip's description is compared with the rows': "sum" of every squared term, or "balanced", the
+    #: sustained motion's terms weighed as much as all the others together
+    retrieval: str = "sum"
 
     def __post_init__(self) -> None:
+        if self.retrieval not in RETRIEVALS:
+            raise ValueError(f"retrieval must be one of {', '.join(RETRIEVALS)}, got {self.retrieval!r}")
         if self.horizon <= self.skip:
             raise ValueError(f"horizon ({self.horizon}) must exceed skip ({self.skip})")
         if min(self.rewards, self.windows) < 0 or min(self.episodes, self.window, self.batch) < 1:

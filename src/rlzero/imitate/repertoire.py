@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -68,11 +69,19 @@ class Repertoire:
         return len(self.z)
 
     def nearest(self, states: np.ndarray, k: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """Rows of the ``k`` behaviours described most like ``states``, and their squared distances."""
+        """Rows of the ``k`` behaviours described most like ``states``, and their squared distances. A table
+        whose json says ``"retrieval": "balanced"`` weighs the sustained motion (:func:`motion_dims`' means) as
+        much as everything else together, so a clip's speed is not outvoted by its posture."""
         states = np.asarray(states, np.float32)
         if states.ndim != 2 or states.shape[1] != len(self.mean):
             raise ValueError(f"{self.domain} states have {len(self.mean)} dimensions, got shape {states.shape}")
-        d = np.square(self.stats - describe(states, self.mean, self.std)).sum(1)
+        d2 = np.square(self.stats - describe(states, self.mean, self.std))
+        if self.meta.get("config", {}).get("retrieval", "sum") == "balanced":
+            motion = np.zeros(d2.shape[1], bool)
+            motion[motion_dims(self.domain)] = True
+            d = d2[:, motion].mean(1) + d2[:, ~motion].mean(1)
+        else:
+            d = d2.sum(1)
         rows = np.argsort(d, kind="stable")[:k]
         return rows, d[rows]
 
@@ -100,6 +109,7 @@ class Repertoire:
                    t["mean"], t["std"], rest)
 
 
+@lru_cache(maxsize=None)
 def motion_dims(domain: str) -> np.ndarray:
     """The state dimensions of the observation entries named for a velocity: their means over a stretch of
     behaviour are the motion it sustains (walking forward, backing up, spinning), the rest being posture."""
