@@ -38,6 +38,11 @@ def model_only(tmp_path, monkeypatch):
     return tmp_path
 
 
+def test_ground_coverage_without_a_repertoire_says_how_to_make_one_before_any_work(model_only, tmp_path):
+    err = _run("ground", "--domain", "walker", "--run", str(tmp_path / "run"), "--coverage", "5")
+    assert "rlzero repertoire --domain DOMAIN --publish" in err and not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
 def test_unknown_domain(command):
     err = _run(*command, "--domain", "humanoidx")

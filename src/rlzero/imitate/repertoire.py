@@ -70,8 +70,8 @@ class Repertoire:
 
     def nearest(self, states: np.ndarray, k: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """Rows of the ``k`` behaviours described most like ``states``, and their squared distances. A table
-        whose json says ``"retrieval": "balanced"`` weighs the sustained motion (:func:`motion_dims`' means) as
-        much as everything else together, so a clip's speed is not outvoted by its posture."""
+        built with ``retrieval="balanced"`` weighs the sustained motion (:func:`motion_dims`' means) as much as
+        everything else together, so a clip's speed is not outvoted by its posture (the cheetah's walk, session 35)."""
         states = np.asarray(states, np.float32)
         if states.ndim != 2 or states.shape[1] != len(self.mean):
             raise ValueError(f"{self.domain} states have {len(self.mean)} dimensions, got shape {states.shape}")

@@ -5,10 +5,14 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from ..cli_common import check_domain, fail
+
+if TYPE_CHECKING:
+    from .grounding import ExtraEpisodes
 
 DEFAULT_ENCODER = "pixels"
 DEFAULT_KIND = "ivf"
@@ -204,7 +208,8 @@ def ground(
                f"{' published under ' + str(artifacts_root() / domain) if publish else ''}")
 
 
-def coverage_extra(domain: str, count: int, repertoire: Path | None, model: Path | None, seed: int):
+def coverage_extra(domain: str, count: int, repertoire: Path | None, model: Path | None,
+                   seed: int) -> ExtraEpisodes:
     """The ``--coverage`` episodes as a build stage: the repertoire and model are opened now, so a missing or
     mismatched one fails before any rollout."""
     from ..artifacts import bfm_dir, repertoire_dir
