@@ -303,14 +303,20 @@ def test_extended_rollouts_renumber_the_episodes_and_segments_they_add(rollouts)
         rollouts.extended(replace(rollouts, domain="cheetah"))
 
 
-def test_extra_episodes_train_the_encoder_alone_and_resume_checked(rollouts, tmp_path, monkeypatch):
+def _run_folder(rollouts, tmp_path, monkeypatch, segments: int):
+    """A run folder holding ``rollouts`` as a finished first stage, a tiny encoder recipe, and no model to hash."""
     from rlzero.project import grounding as g
 
     cfg = GroundingConfig(episodes=3, z_every=100, batch=3, seed=1)
     g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", {"config": asdict(cfg)})
-    train = TrainConfig(segments=4, segment_length=10, steps=1, batch=4, holdout=0.34,
+    train = TrainConfig(segments=segments, segment_length=10, steps=1, batch=4, holdout=0.34,
                         mix=RenderMix(default_quality=0.0, sizes=(64,)))
     monkeypatch.setattr(g, "_describe_model", lambda model_dir: ("tiny", "0" * 64))
+    return g, cfg, train
+
+
+def test_extra_episodes_train_the_encoder_alone_and_resume_checked(rollouts, tmp_path, monkeypatch):
+    g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=4)
     made = []
 
     def first_episode(base):
@@ -333,13 +339,7 @@ def test_extra_episodes_train_the_encoder_alone_and_resume_checked(rollouts, tmp
 
 
 def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts, tmp_path, monkeypatch):
-    from rlzero.project import grounding as g
-
-    cfg = GroundingConfig(episodes=3, z_every=100, batch=3, seed=1)
-    g.save_rollouts(rollouts, tmp_path / "run" / "rollouts.safetensors", {"config": asdict(cfg)})
-    train = TrainConfig(segments=3, segment_length=10, steps=1, batch=4, holdout=0.34,
-                        mix=RenderMix(default_quality=0.0, sizes=(64,)))
-    monkeypatch.setattr(g, "_describe_model", lambda model_dir: ("tiny", "0" * 64))
+    g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=3)
     built = g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
     assert len(built) == len(rollouts.states) // 2
     weights = tmp_path / "run" / "encoder" / "model.safetensors"
