@@ -300,8 +300,8 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             stored = asdict(TrainConfig.from_dict(encoder.training.get("config", {})))
         except ValueError as exc:
             raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
-        _check_resumed(encoder_path, "an encoder", stored, asdict(train), ignore=("max_minutes",))
-        _check_resumed(encoder_path, "an encoder", {"extra": encoder.training.get("extra")}, {"extra": extra_meta})
+        _check_resumed(encoder_path, "an encoder", {**stored, "extra": encoder.training.get("extra")},
+                       {**asdict(train), "extra": extra_meta}, ignore=("max_minutes",))
     else:
         backward = None
         if train.b_weight > 0:
