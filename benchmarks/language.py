@@ -5,8 +5,8 @@ steps 500-1000 (:class:`rlzero.language.features.Clip`: torso height and orienta
 contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked at while building);
 ``heldout`` (30, written with their checks before the first run; their first results were seen, see
 docs/results.md), ``heldout2`` (30, written after that and before any later change was measured),
-``heldout3`` (30) and ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
-and spent on it).
+``heldout3`` (30), ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
+and spent on it) and ``heldout4`` (41, written in session 36 before any library ran on them).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -48,7 +48,7 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -282,6 +282,49 @@ def prompts() -> list[Prompt]:
         P(w, "tumble head over heels", flipping, "dev2"),
         P(w, "hop in place", lambda x: x.airborne >= 0.15, "dev2"),
         P(w, "open your legs into a wide stance", lambda x: x.feet_apart > 0.8, "dev2"),
+        # a fourth held-out set, written in session 36 before any library (the committed ones included) ran on
+        # it, to judge behaviour libraries that also hold the repertoire's z's
+        P(w, "stand tall and keep your balance", standing(w), "heldout4", "stand"),
+        P(w, "get up and remain standing", standing(w), "heldout4", "stand"),
+        P(w, "walk forwards normally", walking(w), "heldout4", "walk"),
+        P(w, "march forward", walking(w), "heldout4", "walk"),
+        P(w, "break into a run", running(w), "heldout4", "run"),
+        P(w, "race ahead as quickly as possible", running(w), "heldout4", "run"),
+        P(w, "back away slowly", backwards(w), "heldout4"),
+        P(w, "lie on your back and look up", on_back, "heldout4"),
+        P(w, "rest flat on the ground face up", on_back, "heldout4"),
+        P(w, "lie on your belly", on_front, "heldout4"),
+        P(w, "kneel on the floor", kneeling, "heldout4"),
+        P(w, "crouch and stay there", squatting, "heldout4"),
+        P(w, "stay completely frozen", still(w), "heldout4"),
+        P(w, "do a backflip", flipping, "heldout4"),
+        P(w, "leap into the air", lambda x: x.airborne >= 0.15, "heldout4"),
+        P(s, "stand tall and keep your balance", standing(s), "heldout4", "stand"),
+        P(s, "get up and remain standing", standing(s), "heldout4", "stand"),
+        P(s, "walk forwards normally", walking(s), "heldout4", "walk"),
+        P(s, "march forward", walking(s), "heldout4", "walk"),
+        P(s, "break into a run", running(s), "heldout4", "run"),
+        P(s, "back away slowly", backwards(s), "heldout4"),
+        P(s, "lie on your back and look up", on_back, "heldout4"),
+        P(s, "rest flat on the ground face up", on_back, "heldout4"),
+        P(s, "lie on your belly", on_front, "heldout4"),
+        P(s, "kneel on the floor", kneeling, "heldout4"),
+        P(s, "crouch and stay there", squatting, "heldout4"),
+        P(s, "stay completely frozen", still(s), "heldout4"),
+        P(s, "raise your hands above your head", lambda x: x.hands_up >= 1.5, "heldout4"),
+        P(s, "sit on your bottom", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout4"),
+        P(s, "stand on your head", lambda x: x.up < -0.5 and x.height > 0.3, "heldout4"),
+        P(c, "break into a run", running(c), "heldout4", "run"),
+        P(c, "walk forwards normally", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout4", "walk"),
+        P(c, "roll onto your back", lambda x: x.up < -0.5, "heldout4"),
+        P(c, "back away slowly", backwards(c), "heldout4"),
+        P(c, "stay completely frozen", still(c), "heldout4"),
+        P(c, "lift your front end up high", lambda x: x.front > 0.6, "heldout4"),
+        P(q, "walk forwards normally", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout4", "walk"),
+        P(q, "stand firmly on all four feet", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout4", "stand"),
+        P(q, "roll onto your back", lambda x: x.up < -0.5, "heldout4"),
+        P(q, "topple over onto one side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout4"),
+        P(q, "stay completely frozen", still(q), "heldout4"),
     ]
 
 
