@@ -43,6 +43,11 @@ def test_ground_coverage_without_a_repertoire_says_how_to_make_one_before_any_wo
     assert "rlzero repertoire --domain DOMAIN --publish" in err and not (tmp_path / "run").exists()
 
 
+def test_caption_with_repertoire_without_one_says_how_to_make_it_before_any_work(model_only, tmp_path):
+    err = _run("caption", "--domain", "walker", "--run", str(tmp_path / "run"), "--with-repertoire")
+    assert "`rlzero repertoire --domain walker --publish`" in err and not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
 def test_unknown_domain(command):
     err = _run(*command, "--domain", "humanoidx")

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,7 +18,9 @@ from rlzero.bfm import FBConfig, FBModel
 from rlzero.encoders.base import EncoderError
 from rlzero.encoders.text import TextEncoder
 from rlzero.language import describe
-from rlzero.language.behaviours import BehaviourConfig, Behaviours
+from rlzero.imitate.repertoire import FAMILIES, Repertoire
+from rlzero.language.behaviours import BehaviourConfig, Behaviours, roll_out_behaviours
+from rlzero.language.build import BEHAVIOURS, behaviour_z
 from rlzero.language.features import Clip, frames
 from rlzero.language.library import CaptionLibrary, LanguageError
 
@@ -151,6 +154,34 @@ def test_a_behaviour_keeps_only_the_captions_every_reset_earns(text):
     with pytest.raises(ValueError, match="same z"):
         CaptionLibrary.from_behaviours("walker", first, model, text, BehaviourConfig(),
                                        also=[Behaviours(z[::-1].copy(), second.qpos, states)])
+
+
+def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_zs(tmp_path):
+    model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
+                    "walker").eval()
+    z = model.sample_z(4)
+    cfg = BehaviourConfig(steps=20, keep_from=10, stride=5, batch=2)
+    short = roll_out_behaviours(model, z[:2], tmp_path / "r", cfg, progress=False)
+    first_chunk = (tmp_path / "r" / "chunk-0000.safetensors").read_bytes()
+    longer = roll_out_behaviours(model, z, tmp_path / "r", cfg, progress=False)
+    assert (tmp_path / "r" / "chunk-0000.safetensors").read_bytes() == first_chunk
+    np.testing.assert_array_equal(longer.qpos[:2], short.qpos)
+    assert longer.qpos.shape == (4, 3, 9) and np.array_equal(longer.z, z)
+    with pytest.raises(ValueError, match="other z's"):
+        roll_out_behaviours(model, z[::-1].copy(), tmp_path / "r", cfg, progress=False)
+
+
+def test_behaviour_z_put_the_grounding_zs_first_and_add_the_repertoires_proposals():
+    rng = np.random.default_rng(0)
+    grounding = SimpleNamespace(z=rng.normal(size=(BEHAVIOURS + 5, 4)).astype(np.float32))
+    mine = FAMILIES.index("grounding rollout z")
+    family = np.array([0, 1, mine, 2, mine])
+    table = Repertoire("walker", rng.normal(size=(5, 4)).astype(np.float32), np.zeros((5, 48), np.float32), family,
+                       np.zeros(24), np.ones(24), {})
+    np.testing.assert_array_equal(behaviour_z(grounding, None), grounding.z[:BEHAVIOURS])
+    z = behaviour_z(grounding, table)
+    np.testing.assert_array_equal(z[:BEHAVIOURS], grounding.z[:BEHAVIOURS])
+    np.testing.assert_array_equal(z[BEHAVIOURS:], table.z[[0, 1, 3]])
 
 
 def test_of_equally_matched_behaviours_the_typical_one_is_replayed(text):

@@ -4,7 +4,8 @@ The paper trains its latent mapper on exactly such pairs (a z's rollout, embedde
 z of the grounding set's table (half uniform on the sphere, half goal z's) is rolled out for a whole
 episode from a seeded reset, and the second half, where the start no longer matters, is kept: the joint
 positions every ``stride`` steps (for captions and pictures) and the states (for the closed form).
-Rollouts are saved in chunks as they finish, so an interrupted run resumes.
+Rollouts are saved in chunks as they finish, so an interrupted run resumes, and a longer list of z's that
+starts with the same ones reuses their chunks (each chunk is checked against the z's it is asked for).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
                         cfg: BehaviourConfig = BehaviourConfig(), progress: bool = True) -> Behaviours:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    meta = {"domain": model.domain, "config": asdict(cfg), "count": len(z)}
+    meta = {"domain": model.domain, "config": asdict(cfg)}
     meta_path = folder / "behaviours.json"
     if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
         raise ValueError(f"{folder} holds behaviour rollouts of another setting ({meta_path})")
@@ -51,8 +52,8 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
     parts = []
     for first in range(0, len(z), cfg.batch):
         path = folder / f"chunk-{first // cfg.batch:04d}.safetensors"
+        zs = np.asarray(z[first : first + cfg.batch], np.float32)
         if not path.exists():
-            zs = np.asarray(z[first : first + cfg.batch], np.float32)
             runs = rollout(model.domain, lambda s, zs=zs: model.act(s, zs), episodes=len(zs),
                            seed=cfg.seed * 100_003 + first, steps=cfg.steps)
             keep = slice(cfg.keep_from, cfg.steps + 1, cfg.stride)
@@ -60,5 +61,8 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
                                 "states": runs.states[:, keep].astype(np.float32)})
             if progress:
                 print(f"behaviours {model.domain}: {min(first + cfg.batch, len(z))}/{len(z)}", flush=True)
-        parts.append(load_file(str(path)))
+        part = load_file(str(path))
+        if not np.array_equal(part["z"], zs):
+            raise ValueError(f"{path} holds rollouts of other z's than the ones asked for; give another --run folder")
+        parts.append(part)
     return Behaviours(*(np.concatenate([p[k] for p in parts]) for k in ("z", "qpos", "states")))

@@ -1,7 +1,9 @@
 """Make a domain's caption libraries (and its text -> z mapper) from the committed FB model and grounding set.
 
 Two libraries: the grounding set's windows (``grounding``), and z rollouts from fresh resets
-(``behaviours``, :mod:`rlzero.language.behaviours`, the rollouts cached under ``run``). The mapper
+(``behaviours``, :mod:`rlzero.language.behaviours`, the rollouts cached under ``run``): the grounding set's
+z's, and optionally the z's the domain's repertoire proposed from random rewards and grounding windows, whose
+rollouts stand, walk and run where the grounding z's mostly fall and lie. The mapper
 learns caption embedding -> closed-form z on the behaviours, the paper's recipe for imagination-free
 RLZero (a rollout of a random z, embedded, and the z imitating it), validated on held-out rollouts. A
 domain with a video model also gets the text bridge (:mod:`rlzero.language.bridge`), so a prompt can be
@@ -20,6 +22,8 @@ from ..artifacts import imagine_dir
 from ..encoders.text import TextEncoder
 from ..imagine.inference import Imaginer
 from ..imagine.mapper import LatentMapper, MapperConfig, bfm_fingerprint, train_mapper
+from ..files import file_sha256
+from ..imitate.repertoire import FAMILIES, TABLE_FILE, Repertoire
 from ..project.grounding import META_FILE, GroundingSet
 from .behaviours import BehaviourConfig, roll_out_behaviours
 from .bridge import BRIDGE_DIR, build_bridge
@@ -30,24 +34,41 @@ BEHAVIOURS = 800  # z's rolled out from resets: the grounding set's table (half 
 MAPPER_HIDDEN = 256  # the paper's mapper has 512; a quarter of the weights (1 MB) fits the few hundred captions
 
 
+def behaviour_z(grounding: GroundingSet, repertoire: Repertoire | None) -> np.ndarray:
+    """The z's to roll out: the grounding set's first, so their cached rollouts serve either list, then the
+    repertoire's proposals (every row but its copies of the grounding z's)."""
+    z = grounding.z[:BEHAVIOURS]
+    if repertoire is None:
+        return z
+    proposed = repertoire.z[repertoire.family != FAMILIES.index("grounding rollout z")]
+    return np.concatenate([z, proposed]).astype(np.float32)
+
+
 def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
-          mapper_steps: int = 3000, seed: int = 0,
-          resets: int = 1) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+          mapper_steps: int = 3000, seed: int = 0, resets: int = 1,
+          repertoire_folder: Path | None = None) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
     """``resets`` > 1 rolls every behaviour z out from that many resets (seeds ``seed``, ``seed`` + 1, ...) and
-    keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`)."""
+    keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`). ``repertoire_folder`` adds
+    that repertoire's proposed z's to the behaviours; it must have been made with this FB model."""
     if resets < 1:
         raise ValueError(f"resets must be at least 1, got {resets}")
     grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
     meta = json.loads((Path(grounding_folder) / META_FILE).read_text())
     model = FBModel.load(model_dir, expected_domain=domain)
+    repertoire = None if repertoire_folder is None else Repertoire.load(
+        repertoire_folder, expected_domain=domain, model_sha256=model.sha256)
     encoder = TextEncoder()
     folder = Path(folder)
     libraries = {"grounding": CaptionLibrary.build(grounding, model, encoder, meta["config"]["z_every"],
                                                    grounding_sha256=meta["sha256"])}
     cfg = BehaviourConfig(seed=seed)
-    runs = [roll_out_behaviours(model, grounding.z[:BEHAVIOURS], Path(run) / f"reset-{seed + r}",
-                                BehaviourConfig(seed=seed + r)) for r in range(resets)]
+    z = behaviour_z(grounding, repertoire)
+    runs = [roll_out_behaviours(model, z, Path(run) / f"reset-{seed + r}", BehaviourConfig(seed=seed + r))
+            for r in range(resets)]
     libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:])
+    if repertoire is not None:
+        libraries["behaviours"].meta["repertoire"] = {"sha256": file_sha256(Path(repertoire_folder) / TABLE_FILE),
+                                                      "z": len(z) - BEHAVIOURS}
     for kind, library in libraries.items():
         library.save(folder / kind)
     stats: dict[str, float] = {}

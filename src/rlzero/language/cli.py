@@ -17,11 +17,12 @@ def caption(
     mapper_steps: int = typer.Option(3000, help="updates of the caption -> z mapper (0: no mapper)"),
     seed: int = typer.Option(0),
     resets: int = typer.Option(1, help="resets each behaviour z is rolled out from; a z keeps the captions all earn"),
+    with_repertoire: bool = typer.Option(False, help="also roll out and caption the z's of the domain's repertoire"),
 ) -> None:
     """Caption the grounding set's clips and z rollouts from resets, embed the captions offline, train the mapper."""
     import torch
 
-    from ..artifacts import artifacts_root, bfm_dir, grounding_dir
+    from ..artifacts import artifacts_root, bfm_dir, grounding_dir, repertoire_dir
 
     check_domain(domain)
     if out is not None and publish:
@@ -30,6 +31,9 @@ def caption(
         fail("--mapper-steps must be 0 or more")
     if resets < 1:
         fail("--resets must be at least 1")
+    if with_repertoire and not (repertoire_dir(domain) / "repertoire.json").exists():
+        fail(f"--with-repertoire: no repertoire for {domain} at {repertoire_dir(domain)}; make one with "
+             f"`rlzero repertoire --domain {domain} --publish`")
     from .build import build
 
     torch.set_num_threads(1)
@@ -37,7 +41,7 @@ def caption(
     try:
         libraries, stats = build(domain, folder, model_dir=bfm_dir(domain), grounding_folder=grounding_dir(domain),
                                  run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed,
-                                 resets=resets)
+                                 resets=resets, repertoire_folder=repertoire_dir(domain) if with_repertoire else None)
     except (RuntimeError, ValueError, OSError) as exc:
         fail(str(exc))
     for kind, library in libraries.items():
