@@ -13,7 +13,8 @@ from rlzero.bfm import FBConfig, FBModel
 from rlzero.data.render import render_physics
 from rlzero.encoders import EncoderError
 from rlzero.encoders.state_cnn import StateCNNConfig, StateEncoder, stack_frames
-from rlzero.encoders.state_cnn_trainer import RenderMix, TrainConfig, augment, segment_starts, train_state_encoder
+from rlzero.encoders.state_cnn_trainer import (MIN_SLOPE, RenderMix, TrainConfig, augment, calibrate,
+                                                held_out_segments, segment_starts, train_state_encoder)
 from rlzero.project.grounding import GroundingConfig, GroundingError, GroundingSet, Rollouts, roll_out
 from rlzero.project.state_index import StateIndex
 from rlzero.project.video import resize_frames
@@ -356,3 +357,41 @@ def test_a_resumed_build_refuses_a_run_folder_made_with_other_settings(rollouts,
     meta_path.write_text(json.dumps(meta))
     with pytest.raises(GroundingError, match="training record cannot be read.*from_a_newer_version"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=train)
+
+
+def test_calibration_makes_a_shrunk_reading_unbiased_and_leaves_a_noisy_one():
+    """States whose dimension 3 the net reads as 0.2 + 0.5 x the truth: after calibration it reads the truth; a
+    dimension read with a slope under MIN_SLOPE is left as it was, and so is every dimension not asked for."""
+    torch.manual_seed(0)
+    encoder = StateEncoder(StateCNNConfig("walker", 24, state_mean=[0.5] * 24, state_std=[2.0] * 24,
+                                          residual=[1.0] * 24))
+    frames = np.random.default_rng(0).integers(0, 255, size=(3, 12, 64, 64, 3), dtype=np.uint8)
+    before = np.stack([encoder.predict(seg) for seg in frames])  # (3, 12 - k + 1, 24)
+    states = np.zeros((3, 12, 24), np.float32)
+    states[:, -before.shape[1]:] = before
+    states[:, -before.shape[1]:, 3] = (before[..., 3] - 0.2) / 0.5
+    states[:, -before.shape[1]:, 5] = before[..., 5] / (MIN_SLOPE / 2)
+    record = calibrate(encoder, frames, states, np.array([3, 5]))
+    assert record["asked"] == [3, 5] and record["dims"] == [3]
+    assert record["slope"][0] == pytest.approx(0.5, abs=1e-4) and record["offset"][0] == pytest.approx(0.2, abs=1e-4)
+    after = np.stack([encoder.predict(seg) for seg in frames])
+    np.testing.assert_allclose(after[..., 3], states[:, -before.shape[1]:, 3], atol=1e-4)
+    keep = [d for d in range(24) if d != 3]
+    np.testing.assert_allclose(after[..., keep], before[..., keep], atol=1e-6)
+    assert encoder.training["calibration"] is record
+
+
+def test_a_resumed_build_calibrates_its_encoder_once_and_refuses_to_drop_it(rollouts, tmp_path, monkeypatch):
+    g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=3)
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
+    plain = StateEncoder.load(tmp_path / "run" / "encoder")
+    assert "calibration" not in plain.training
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16, 17]), progress=False)
+    calibrated = StateEncoder.load(tmp_path / "run" / "encoder")
+    # the same calibration as the trained encoder's own held-out segments give
+    expected = calibrate(plain, *held_out_segments(rollouts, plain, tmp_path / "run"), np.array([16, 17]))
+    assert calibrated.training["calibration"] == json.loads(json.dumps(expected)) and expected["asked"] == [16, 17]
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16, 17]), progress=False)
+    assert StateEncoder.load(tmp_path / "run" / "encoder").sha256 == calibrated.sha256  # not calibrated twice
+    with pytest.raises(GroundingError, match=r"calibrated on dimensions \[16, 17\], not None"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)

@@ -6,6 +6,10 @@ segment is rendered with a setting drawn from ``RenderMix`` (fast or default qua
 same centre-crop-and-resize every query goes through), and every stack gets the same random colour
 and crop jitter on its k frames. The segments of 10% of the episodes are held out: they measure the
 residual error per state dimension that scales the search space (:mod:`rlzero.encoders.state_cnn`).
+
+They also calibrate chosen dimensions (:func:`calibrate`). A network trained on squared error shrinks what it
+reads uncertainly toward the data's mean: the cheetah's encoder read its own held-out segments' forward speed
+as 0.04 + 0.69 x the true speed, and expert clips at 0.65 of theirs, so a walk was imitated as a slower one.
 """
 
 from __future__ import annotations
@@ -164,14 +168,16 @@ def segment_starts(rollouts, cfg: TrainConfig, rng: np.random.Generator) -> tupl
 
 def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: bool = True,
                         backward: Callable[[torch.Tensor], torch.Tensor] | None = None,
-                        record: dict | None = None) -> StateEncoder:
+                        record: dict | None = None, calibrate_dims: np.ndarray | None = None) -> StateEncoder:
     """Render segments of ``rollouts`` (cached in ``out``), train the CNN, measure held-out residuals, save.
 
     ``backward``: the FB model's B on raw states, needed when ``cfg.b_weight`` > 0. Imitation uses a clip
     only through the mean of B over its predicted states, and standardised state error weighs every
     dimension alike (the quadruped's 24 force sensors, which no frame shows, as much as its height), so
     the B term asks the CNN for the state error that changes B. ``record``: more to keep in the encoder's
-    training record (how extra episodes were made, for a resumed build to check).
+    training record (how extra episodes were made, for a resumed build to check). ``calibrate_dims``: dimensions
+    to :func:`calibrate` on the held-out segments, after the residual is measured (the residual is the
+    network's own, which the search it scales was tuned with).
     """
     if cfg.b_weight > 0 and backward is None:
         raise ValueError(f"b_weight {cfg.b_weight:g} needs the FB model's B (backward=)")
@@ -250,9 +256,52 @@ def train_state_encoder(rollouts, cfg: TrainConfig, out: str | Path, progress: b
                         "held_out_mse": float((residual**2).mean()),
                         "render_settings": dict(Counter(f"{s['quality']}-{s['size']}" + ("-h264" if "h264" in s else "")
                                                         for s in settings)), **(record or {})}
+    if calibrate_dims is not None:
+        calibrate(encoder, frames[hold], targets[hold], calibrate_dims)
     encoder.save(out / "encoder")
     atomic_write_text(out / "train_log.json", json.dumps(log))
     return encoder
+
+
+MIN_SLOPE = 0.3  # a dimension the network reads with less slope than this is left as it is: dividing by the
+# slope would mostly amplify its noise
+
+
+@torch.no_grad()
+def calibrate(encoder: StateEncoder, frames: np.ndarray, states: np.ndarray, dims: np.ndarray) -> dict:
+    """Calibrate ``dims`` of ``encoder`` in place on held-out segments (``frames`` (S, T, H, W, 3) and their true
+    ``states`` (S, T, state_dim)): fit predicted = offset + slope x true by least squares, per dimension, and read
+    (predicted - offset) / slope instead, folded into the head's last layer, so the artefact keeps its format.
+    The inverse of the forward fit makes a clip's mean reading unbiased for its true mean, where regressing the
+    truth on the prediction would shrink it further. Returns the record of what was changed."""
+    pred = np.concatenate([encoder.predict(seg) for seg in frames])
+    true = np.concatenate([st[-len(p):] for st, p in zip(states, np.split(pred, len(frames)))])
+    mean, std = np.asarray(encoder.cfg.state_mean), np.asarray(encoder.cfg.state_std)
+    last = encoder.net.head[-1]
+    record: dict[str, list] = {"asked": [int(x) for x in dims], "dims": [], "offset": [], "slope": []}
+    for d in record["asked"]:
+        slope, offset = np.polyfit(true[:, d], pred[:, d], 1)
+        if slope < MIN_SLOPE:
+            continue
+        # the net outputs standardised y, read as y std + mean; calibrated, it must output
+        # ((y std + mean - offset) / slope - mean) / std, which is y / slope plus a constant
+        last.weight[d] /= slope
+        last.bias[d] = last.bias[d] / slope + float(((mean[d] - offset) / slope - mean[d]) / std[d])
+        for key, value in (("dims", d), ("offset", float(offset)), ("slope", float(slope))):
+            record[key].append(value)
+    encoder.training["calibration"] = record
+    return record
+
+
+def held_out_segments(rollouts, encoder: StateEncoder, out: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """The held-out segments of an encoder trained in ``out`` (its frame cache and recorded held-out episodes):
+    frames (S, T, H, W, 3) and true states (S, T, state_dim)."""
+    out = Path(out)
+    meta = json.loads((out / "frames.json").read_text())
+    starts, length = np.asarray(meta["starts"]), int(meta["length"])
+    keep = np.flatnonzero(np.isin(rollouts.episode[starts], encoder.training["held_out_episode_ids"]))
+    frames = np.load(out / "frames.npy", mmap_mode="r")
+    return np.asarray(frames[keep]), rollouts.states[starts[keep, None] + np.arange(length)[None]]
 
 
 @torch.inference_mode()

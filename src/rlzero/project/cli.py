@@ -168,6 +168,8 @@ def ground(
                                          "repertoire's sustained motions that the rollouts cover least (0: none)"),
     repertoire: Path = typer.Option(None, help="the repertoire --coverage picks from (default: "
                                                "artifacts/<domain>/repertoire)"),
+    calibrate: bool = typer.Option(False, help="calibrate the encoder's velocity readings on its held-out segments "
+                                               "(it reads fast motion too slow)"),
     seed: int = typer.Option(0),
     model: Path = typer.Option(None, help="FB model folder (default: artifacts/<domain>/bfm)"),
     publish: bool = typer.Option(False, help="write the set and encoder to artifacts/<domain>/"),
@@ -178,7 +180,7 @@ def ground(
     from ..artifacts import artifacts_root
     from ..encoders import EncoderError
     from ..encoders.state_cnn_trainer import TrainConfig
-    from ..imitate.repertoire import RepertoireError
+    from ..imitate.repertoire import RepertoireError, motion_dims
     from .grounding import GroundingConfig, GroundingError, build
 
     check_domain(domain)
@@ -201,7 +203,8 @@ def ground(
                                             stack_gap=stack_gap, size=size, pool=pool, crop=crop,
                                             balance=balance, max_minutes=max_minutes, b_weight=b_weight),
                           stride=stride,
-                          model_dir=model, publish=artifacts_root() if publish else None, extra=extra)
+                          model_dir=model, publish=artifacts_root() if publish else None, extra=extra,
+                          calibrate=motion_dims(domain) if calibrate else None)
     except (EncoderError, GroundingError, RepertoireError, ValueError, OSError) as exc:
         fail(str(exc))
     typer.echo(f"{domain}: grounding set of {len(grounding):,} states"

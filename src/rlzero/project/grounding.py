@@ -32,7 +32,8 @@ from safetensors.numpy import load_file
 from ..bfm import FBModel
 from ..data.balance import cluster_balanced_weights
 from ..encoders.state_cnn import StateEncoder
-from ..encoders.state_cnn_trainer import TrainConfig, train_state_encoder
+from ..encoders.state_cnn_trainer import TrainConfig, held_out_segments, train_state_encoder
+from ..encoders.state_cnn_trainer import calibrate as calibrate_encoder
 from ..envs import get_domain, make
 from ..files import (TABLE_KEYS, WEIGHTS_FILE, atomic_write_text, file_sha256, read_table_folder, save_table_folder,
                      save_tensors)
@@ -262,11 +263,14 @@ def _check_resumed(path: Path, what: str, stored: dict, asked: dict, ignore: tup
 
 def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfig(), train: TrainConfig | None = None,
           stride: int = 2, model_dir: str | Path | None = None, publish: str | Path | None = None,
-          extra: ExtraEpisodes | None = None, progress: bool = True) -> GroundingSet:
+          extra: ExtraEpisodes | None = None, calibrate: np.ndarray | None = None,
+          progress: bool = True) -> GroundingSet:
     """Everything projection needs for ``domain``, into ``run``: rollouts (~2 min), ``extra`` episodes for the
     encoder alone, the state encoder (rendering and training, ~15-25 min on one core); each stage is skipped when
     its output exists, so an interrupted build resumes, and the build stops if that output was made with other
-    settings. ``publish``: also write the set and encoder under that artefact root.
+    settings. ``calibrate``: state dimensions the encoder's readings are calibrated on (its held-out segments,
+    :func:`rlzero.encoders.state_cnn_trainer.calibrate`); a resumed encoder trained without is calibrated then.
+    ``publish``: also write the set and encoder under that artefact root.
     """
     from ..artifacts import bfm_dir
     from ..evaluate.zero_shot import INFERENCE_FILE, InferenceData
@@ -302,13 +306,21 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
         _check_resumed(encoder_path, "an encoder", {**stored, "extra": encoder.training.get("extra")},
                        {**asdict(train), "extra": extra_meta}, ignore=("max_minutes",))
+        done = encoder.training.get("calibration", {}).get("asked")
+        asked = None if calibrate is None else [int(d) for d in calibrate]
+        if done is not None and done != asked:
+            raise GroundingError(f"{encoder_path} holds an encoder calibrated on dimensions {done}, not {asked}; "
+                                 "resume with the same settings, or build into another --run")
+        if done is None and calibrate is not None:  # trained before it was asked: calibrate it now
+            calibrate_encoder(encoder, *held_out_segments(trained_on, encoder, run), calibrate)
+            encoder.save(encoder_path)
     else:
         backward = None
         if train.b_weight > 0:
             model = FBModel.load(model_dir, expected_domain=domain).requires_grad_(False)
             backward = model.backward_raw
         encoder = train_state_encoder(trained_on, train, run, progress=progress, backward=backward,
-                                      record={"extra": extra_meta} if extra_meta else None)
+                                      record={"extra": extra_meta} if extra_meta else None, calibrate_dims=calibrate)
     grounding = GroundingSet.from_rollouts(rollouts, stride, cfg, *_describe_model(model_dir))
     if publish is not None:
         root = Path(publish) / domain
