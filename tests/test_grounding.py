@@ -395,3 +395,16 @@ def test_a_resumed_build_calibrates_its_encoder_once_and_refuses_to_drop_it(roll
     assert StateEncoder.load(tmp_path / "run" / "encoder").sha256 == calibrated.sha256  # not calibrated twice
     with pytest.raises(GroundingError, match=r"calibrated on dimensions \[16, 17\], not None"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
+
+
+def test_an_encoder_that_did_not_record_its_held_out_episodes_gets_the_same_ones_drawn_again(
+        rollouts, tmp_path, monkeypatch):
+    g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=3)
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
+    encoder = StateEncoder.load(tmp_path / "run" / "encoder")
+    frames, states = held_out_segments(rollouts, encoder, tmp_path / "run")
+    assert len(frames) == encoder.training["held_out_segments"] > 0
+    del encoder.training["held_out_episode_ids"]
+    again, again_states = held_out_segments(rollouts, encoder, tmp_path / "run")
+    np.testing.assert_array_equal(again, frames)
+    np.testing.assert_array_equal(again_states, states)

@@ -294,12 +294,17 @@ def calibrate(encoder: StateEncoder, frames: np.ndarray, states: np.ndarray, dim
 
 
 def held_out_segments(rollouts, encoder: StateEncoder, out: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """The held-out segments of an encoder trained in ``out`` (its frame cache and recorded held-out episodes):
-    frames (S, T, H, W, 3) and true states (S, T, state_dim)."""
+    """The held-out segments of an encoder trained in ``out`` (its frame cache and held-out episodes): frames
+    (S, T, H, W, 3) and true states (S, T, state_dim). Encoders trained before the held-out episodes were recorded
+    get them drawn again, as training drew them (the first draw of its seeded generator)."""
     out = Path(out)
     meta = json.loads((out / "frames.json").read_text())
     starts, length = np.asarray(meta["starts"]), int(meta["length"])
-    keep = np.flatnonzero(np.isin(rollouts.episode[starts], encoder.training["held_out_episode_ids"]))
+    held = encoder.training.get("held_out_episode_ids")
+    if held is None:
+        cfg = TrainConfig.from_dict(encoder.training["config"])
+        held = held_out_episodes(rollouts.episode, cfg.holdout, np.random.default_rng(cfg.seed))
+    keep = np.flatnonzero(np.isin(rollouts.episode[starts], held))
     frames = np.load(out / "frames.npy", mmap_mode="r")
     return np.asarray(frames[keep]), rollouts.states[starts[keep, None] + np.arange(length)[None]]
 
