@@ -381,6 +381,15 @@ def test_calibration_makes_a_shrunk_reading_unbiased_and_leaves_a_noisy_one():
     assert encoder.training["calibration"] is record
 
 
+def test_a_fresh_build_calibrates_the_encoder_it_trains(rollouts, tmp_path, monkeypatch):
+    g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=3)
+    g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16, 17]), progress=False)
+    encoder = StateEncoder.load(tmp_path / "run" / "encoder")
+    assert encoder.training["calibration"]["asked"] == [16, 17]
+    with pytest.raises(GroundingError, match=r"calibrated on dimensions \[16, 17\], not \[16\]"):
+        g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16]), progress=False)
+
+
 def test_a_resumed_build_calibrates_its_encoder_once_and_refuses_to_drop_it(rollouts, tmp_path, monkeypatch):
     g, cfg, train = _run_folder(rollouts, tmp_path, monkeypatch, segments=3)
     g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)

@@ -20,9 +20,9 @@ import numpy as np
 from ..bfm import FBModel
 from ..artifacts import imagine_dir
 from ..encoders.text import TextEncoder
+from ..files import file_sha256
 from ..imagine.inference import Imaginer
 from ..imagine.mapper import LatentMapper, MapperConfig, bfm_fingerprint, train_mapper
-from ..files import file_sha256
 from ..imitate.repertoire import FAMILIES, TABLE_FILE, Repertoire
 from ..project.grounding import META_FILE, GroundingSet
 from .behaviours import BehaviourConfig, roll_out_behaviours
