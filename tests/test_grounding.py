@@ -386,7 +386,7 @@ def test_a_fresh_build_calibrates_the_encoder_it_trains(rollouts, tmp_path, monk
     g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16, 17]), progress=False)
     encoder = StateEncoder.load(tmp_path / "run" / "encoder")
     assert encoder.training["calibration"]["asked"] == [16, 17]
-    with pytest.raises(GroundingError, match=r"calibrated on dimensions \[16, 17\], not \[16\]"):
+    with pytest.raises(GroundingError, match=r"an encoder made with calibrate \[16, 17\] \(asked \[16\]\)"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16]), progress=False)
 
 
@@ -402,7 +402,7 @@ def test_a_resumed_build_calibrates_its_encoder_once_and_refuses_to_drop_it(roll
     assert calibrated.training["calibration"] == json.loads(json.dumps(expected)) and expected["asked"] == [16, 17]
     g.build("walker", tmp_path / "run", cfg=cfg, train=train, calibrate=np.array([16, 17]), progress=False)
     assert StateEncoder.load(tmp_path / "run" / "encoder").sha256 == calibrated.sha256  # not calibrated twice
-    with pytest.raises(GroundingError, match=r"calibrated on dimensions \[16, 17\], not None"):
+    with pytest.raises(GroundingError, match=r"an encoder made with calibrate \[16, 17\] \(asked None\)"):
         g.build("walker", tmp_path / "run", cfg=cfg, train=train, progress=False)
 
 

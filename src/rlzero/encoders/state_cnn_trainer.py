@@ -274,8 +274,9 @@ def calibrate(encoder: StateEncoder, frames: np.ndarray, states: np.ndarray, dim
     (predicted - offset) / slope instead, folded into the head's last layer, so the artefact keeps its format.
     The inverse of the forward fit makes a clip's mean reading unbiased for its true mean, where regressing the
     truth on the prediction would shrink it further. Returns the record of what was changed."""
-    pred = np.concatenate([encoder.predict(seg) for seg in frames])
-    true = np.concatenate([st[-len(p):] for st, p in zip(states, np.split(pred, len(frames)))])
+    per_segment = [encoder.predict(seg) for seg in frames]  # one row per frame stack: the segment's last steps
+    pred = np.concatenate(per_segment)
+    true = np.concatenate([st[-len(p):] for st, p in zip(states, per_segment)])
     mean, std = np.asarray(encoder.cfg.state_mean), np.asarray(encoder.cfg.state_std)
     last = encoder.net.head[-1]
     record: dict[str, list] = {"asked": [int(x) for x in dims], "dims": [], "offset": [], "slope": []}

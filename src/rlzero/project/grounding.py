@@ -304,13 +304,12 @@ def build(domain: str, run: str | Path, *, cfg: GroundingConfig = GroundingConfi
             stored = asdict(TrainConfig.from_dict(encoder.training.get("config", {})))
         except ValueError as exc:
             raise GroundingError(f"{encoder_path}: its training record cannot be read ({exc})") from exc
-        _check_resumed(encoder_path, "an encoder", {**stored, "extra": encoder.training.get("extra")},
-                       {**asdict(train), "extra": extra_meta}, ignore=("max_minutes",))
         done = encoder.training.get("calibration", {}).get("asked")
-        asked = None if calibrate is None else [int(d) for d in calibrate]
-        if done is not None and done != asked:
-            raise GroundingError(f"{encoder_path} holds an encoder calibrated on dimensions {done}, not {asked}; "
-                                 "resume with the same settings, or build into another --run")
+        _check_resumed(encoder_path, "an encoder",
+                       {**stored, "extra": encoder.training.get("extra"), "calibrate": done},
+                       {**asdict(train), "extra": extra_meta,
+                        "calibrate": None if calibrate is None else [int(d) for d in calibrate]},
+                       ignore=("max_minutes",) + (("calibrate",) if done is None else ()))
         if done is None and calibrate is not None:  # trained before it was asked: calibrate it now
             calibrate_encoder(encoder, *held_out_segments(trained_on, encoder, run), calibrate)
             encoder.save(encoder_path)
