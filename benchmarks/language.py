@@ -6,7 +6,8 @@ contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked 
 ``heldout`` (30, written with their checks before the first run; their first results were seen, see
 docs/results.md), ``heldout2`` (30, written after that and before any later change was measured),
 ``heldout3`` (30), ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
-and spent on it) and ``heldout4`` (41, written in session 36 before any library ran on them).
+and spent on it), ``heldout4`` (41, written in session 36 before any library ran on them), ``dev3`` (23
+walker and cheetah prompts, a decision set) and ``heldout5`` (21), both written in session 37 before any run.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -48,7 +49,7 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -325,6 +326,53 @@ def prompts() -> list[Prompt]:
         P(q, "roll onto your back", lambda x: x.up < -0.5, "heldout4"),
         P(q, "topple over onto one side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout4"),
         P(q, "stay completely frozen", still(q), "heldout4"),
+        # a third decision set and a fifth held-out set, written in session 37 before any library ran on either:
+        # heldout4 was seen deciding nothing, so the extended walker and cheetah libraries are decided on dev3
+        # and confirmed on heldout5
+        P(w, "stand up straight and stay put", standing(w), "dev3", "stand"),
+        P(w, "rise and stand", standing(w), "dev3", "stand"),
+        P(w, "go for a walk", walking(w), "dev3", "walk"),
+        P(w, "walk at a steady pace", walking(w), "dev3", "walk"),
+        P(w, "run fast", running(w), "dev3", "run"),
+        P(w, "walk backwards slowly", backwards(w), "dev3"),
+        P(w, "lie down face up", on_back, "dev3"),
+        P(w, "lie face down on the ground", on_front, "dev3"),
+        P(w, "get down on one knee", kneeling, "dev3"),
+        P(w, "squat down low", squatting, "dev3"),
+        P(w, "do not move", still(w), "dev3"),
+        P(w, "do a forward roll", flipping, "dev3"),
+        P(w, "jump as high as you can", lambda x: x.airborne >= 0.15, "dev3"),
+        P(w, "lie down and stay there", lying, "dev3"),
+        P(w, "take a big step forward into a lunge", lunging, "dev3"),
+        P(c, "gallop forward", running(c), "dev3", "run"),
+        P(c, "trot forward", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev3", "walk"),
+        P(c, "flip over onto your back", lambda x: x.up < -0.5, "dev3"),
+        P(c, "stand still", lambda x: x.up > 0.8 and abs(x.speed) < 0.3 and x.trunk_down < 0.2, "dev3"),
+        P(c, "rear up on your back legs", lambda x: x.front > 0.6, "dev3"),
+        P(c, "move backwards", backwards(c), "dev3"),
+        P(c, "put your head down and your rear up", lambda x: x.front < -0.6, "dev3"),
+        P(c, "hop forward", lambda x: x.airborne >= 0.15 and x.speed >= 0.3, "dev3"),
+        P(w, "stand still like a statue", standing(w), "heldout5", "stand"),
+        P(w, "get back up on your feet", standing(w), "heldout5", "stand"),
+        P(w, "walk forward", walking(w), "heldout5", "walk"),
+        P(w, "stroll along", walking(w), "heldout5", "walk"),
+        P(w, "jog forward", walking(w), "heldout5", "walk"),
+        P(w, "lie on the ground on your back", on_back, "heldout5"),
+        P(w, "lie down on your stomach", on_front, "heldout5"),
+        P(w, "kneel down and stay there", kneeling, "heldout5"),
+        P(w, "sit low in a squat", squatting, "heldout5"),
+        P(w, "hold perfectly still", still(w), "heldout5"),
+        P(w, "walk back the way you came", backwards(w), "heldout5"),
+        P(w, "roll over backwards", flipping, "heldout5"),
+        P(w, "spring up off the ground", lambda x: x.airborne >= 0.15, "heldout5"),
+        P(w, "collapse onto the floor", lying, "heldout5"),
+        P(w, "stretch your legs apart", lambda x: x.feet_apart > 0.8, "heldout5"),
+        P(c, "run as fast as you can", running(c), "heldout5", "run"),
+        P(c, "walk along slowly", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout5", "walk"),
+        P(c, "lie upside down", lambda x: x.up < -0.5, "heldout5"),
+        P(c, "freeze in place", still(c), "heldout5"),
+        P(c, "raise your front legs", lambda x: x.front > 0.6, "heldout5"),
+        P(c, "go in reverse", backwards(c), "heldout5"),
     ]
 
 
