@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from rlzero.evaluate.rollout import rollout
+from rlzero.imitate import repertoire
 from rlzero.imitate.repertoire import (FAMILIES, META_FILE, TABLE_FILE, Repertoire, RepertoireConfig, RepertoireError,
-                                       build_repertoire, coverage_episodes, coverage_rows, describe, motion_dims)
+                                       build_repertoire, coverage_episodes, coverage_rows, describe, motion_dims,
+                                       pair_weights)
 
 from test_grounding import rollouts, tiny_model  # noqa: F401 (rollouts: a fixture)
 
@@ -43,6 +46,28 @@ def test_every_proposal_is_kept_with_its_family_and_unit_scale(built):
     np.testing.assert_allclose(np.linalg.norm(table.z[:6], axis=1), np.sqrt(model.cfg.z_dim), rtol=1e-4)
     assert table.stats.shape == (len(table), 48) and np.isfinite(table.stats).all()
     assert len(np.unique(table.z.round(4), axis=0)) == len(table), "proposals must differ"
+
+
+def test_pair_rewards_weigh_every_pair_of_dimensions_each_way():
+    w = pair_weights(3)
+    assert w.shape == (12, 3)
+    assert len(np.unique(w, axis=0)) == 12 and (np.abs(w).sum(1) == 2).all()
+    assert {tuple(np.flatnonzero(r)) for r in w} == {(0, 1), (0, 2), (1, 2)}
+    assert pair_weights(1).shape == (0, 1)
+
+
+def test_pairs_follow_the_other_rows_and_leave_them_unchanged(built, monkeypatch):
+    model, states, table = built
+    # the walker's 1104 pairs cost a rollout each; the first 8 show the wiring
+    monkeypatch.setattr(repertoire, "pair_weights", lambda dim: pair_weights(dim)[:8])
+    with_pairs = build_repertoire(model, states, np.repeat([0, 1], 20), table.z[-3:], states[:30],
+                                  model.imitation_inference, dataclasses.replace(CFG, pairs=True), model_sha256="abc")
+    n = len(table)
+    assert len(with_pairs) == n + 8
+    assert (with_pairs.family[n:] == FAMILIES.index("pair reward")).all()
+    np.testing.assert_array_equal(with_pairs.z[:n], table.z)
+    np.testing.assert_array_equal(with_pairs.stats[:n], table.stats)
+    assert len(np.unique(with_pairs.z.round(4), axis=0)) == n + 8 and np.isfinite(with_pairs.stats).all()
 
 
 def test_a_rollout_of_a_rows_z_is_retrieved_as_that_row(built):

@@ -401,6 +401,8 @@ def repertoire(
     skip: int = typer.Option(_REPERTOIRE.skip, help="first steps of each rollout left out of its description"),
     retrieval: str = typer.Option(_REPERTOIRE.retrieval, help="how a clip is compared with the rows: sum (every "
                                   "term alike) or balanced (the sustained motion weighs as much as the rest)"),
+    pairs: bool = typer.Option(_REPERTOIRE.pairs, "--pairs/--no-pairs", help="also reward inference on every "
+                               "pair of state dimensions, each up or down (4 C(D, 2) more z's: 1104 for the walker)"),
     seed: int = typer.Option(_REPERTOIRE.seed),
 ) -> None:
     """Propose reward-free z's and observe what each does: the table the repertoire method retrieves from."""
@@ -414,7 +416,7 @@ def repertoire(
         fail("give --out or --publish, not both")
     try:
         cfg = RepertoireConfig(rewards=rewards, windows=windows, episodes=episodes, horizon=horizon, skip=skip,
-                               seed=seed, retrieval=retrieval)
+                               seed=seed, retrieval=retrieval, pairs=pairs)
     except ValueError as exc:
         fail(str(exc))
     start = time.perf_counter()

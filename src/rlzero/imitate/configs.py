@@ -24,6 +24,8 @@ class RepertoireConfig:
     #: how a clip's description is compared with the rows': "sum" of every squared term, or "balanced", the
     #: sustained motion's terms weighed as much as all the others together
     retrieval: str = "sum"
+    #: also reward inference on every pair of state dimensions, each up or down: 4 C(D, 2) more z's (walker 1104)
+    pairs: bool = False
 
     def __post_init__(self) -> None:
         if self.retrieval not in RETRIEVALS:

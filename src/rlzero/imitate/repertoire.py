@@ -8,8 +8,10 @@ F's optimisation of z misses the behaviour it ranks best. So the repertoire repl
 observation, once per model and offline:
 
 1. propose z's without any task reward: reward inference on random linear rewards of the normalised state
-   (dense, and on 1-3 of its dimensions), distribution matching of windows of the grounding rollouts, and the
-   z's those rollouts were made with;
+   (dense, and on 1-3 of its dimensions), distribution matching of windows of the grounding rollouts, the
+   z's those rollouts were made with, and optionally reward inference on every pair of state dimensions,
+   each up or down (``pairs``: random rewards rarely weigh the two entries a gait needs, and the walker's
+   tables held 3-4 upright rows faster than 0.8 m/s among 1824);
 2. roll each out from seeded resets and keep the statistics of the states it visits after a transient
    (per-dimension mean and spread, in the grounding set's normalised units).
 
@@ -19,6 +21,7 @@ table look-up, with no simulation and no gradient at request time.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import lru_cache
@@ -38,7 +41,7 @@ from .configs import RepertoireConfig
 FORMAT, VERSION = "rlzero.repertoire", 1
 TABLE_FILE, META_FILE = "repertoire.safetensors", "repertoire.json"
 #: how each row's z was proposed
-FAMILIES = ("dense reward", "sparse reward", "matching of a grounding window", "grounding rollout z")
+FAMILIES = ("dense reward", "sparse reward", "matching of a grounding window", "grounding rollout z", "pair reward")
 
 
 class RepertoireError(RuntimeError):
@@ -153,25 +156,43 @@ def coverage_episodes(model: FBModel, table: Repertoire, base: Rollouts, count: 
                     np.repeat(np.arange(count, dtype=np.int32), length), z.astype(np.float32))
 
 
+def pair_weights(dim: int) -> np.ndarray:
+    """(4 C(dim, 2), dim): every pair of state dimensions, each weighted +1 or -1, the rest 0."""
+    rows = []
+    for pair in itertools.combinations(range(dim), 2):
+        for signs in itertools.product((1.0, -1.0), repeat=2):
+            w = np.zeros(dim, np.float32)
+            w[list(pair)] = signs
+            rows.append(w)
+    return np.stack(rows) if rows else np.zeros((0, dim), np.float32)
+
+
+def linear_reward_z(model: FBModel, sample: np.ndarray, mean: np.ndarray, std: np.ndarray,
+                    weights: np.ndarray) -> np.ndarray:
+    """Reward inference on each row of ``weights`` as a linear reward of the normalised ``sample`` states."""
+    x = torch.from_numpy(((sample - mean) / std).astype(np.float32))
+    b = torch.from_numpy(model.backward(sample.astype(np.float32)))
+    zs = [z_from_weighted_b(b, x @ torch.from_numpy(np.asarray(w, np.float32))).numpy() for w in weights]
+    return np.stack(zs).astype(np.float32).reshape(-1, model.cfg.z_dim)
+
+
 def propose(model: FBModel, sample: np.ndarray, windows: list[np.ndarray], cfg: RepertoireConfig,
             match: Callable[[np.ndarray], np.ndarray], mean: np.ndarray, std: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray]:
     """Reward-free z's: random linear rewards of the normalised ``sample`` states (rho), then ``match`` of
     each window. Returns (z, family)."""
     rng = np.random.default_rng(cfg.seed)
-    x = torch.from_numpy(((sample - mean) / std).astype(np.float32))
-    b = torch.from_numpy(model.backward(sample.astype(np.float32)))
-    zs, family = [], []
+    weights = []
     for i in range(cfg.rewards):
-        w = rng.standard_normal(x.shape[1])
+        w = rng.standard_normal(sample.shape[1])
         if i % 2:  # a sparse reward: a few dimensions of the state, each up or down
             w *= np.isin(np.arange(len(w)), rng.choice(len(w), rng.integers(1, 4), replace=False))
-        zs.append(z_from_weighted_b(b, x @ torch.from_numpy(w.astype(np.float32))).numpy())
-        family.append(i % 2)
-    for w in windows:
-        zs.append(match(w))
-        family.append(2)
-    return np.stack(zs).astype(np.float32).reshape(-1, model.cfg.z_dim), np.array(family, np.int64)
+        weights.append(w)
+    zs = [linear_reward_z(model, sample, mean, std, np.array(weights))] if weights else []
+    zs += [np.asarray(match(w), np.float32).reshape(1, -1) for w in windows]
+    family = [i % 2 for i in range(cfg.rewards)] + [2] * len(windows)
+    z = np.concatenate(zs) if zs else np.zeros((0, model.cfg.z_dim), np.float32)
+    return z.reshape(-1, model.cfg.z_dim), np.array(family, np.int64)
 
 
 def observe(model: FBModel, z: np.ndarray, cfg: RepertoireConfig, mean: np.ndarray, std: np.ndarray,
@@ -196,8 +217,8 @@ def build_repertoire(model: FBModel, grounding_states: np.ndarray, grounding_epi
                      grounding_z: np.ndarray, sample: np.ndarray, match: Callable[[np.ndarray], np.ndarray],
                      cfg: RepertoireConfig = RepertoireConfig(), model_sha256: str = "",
                      progress: Callable[[int, int], None] | None = None) -> Repertoire:
-    """Propose z's (random rewards over ``sample``, ``match`` of grounding windows, the grounding's own z's),
-    observe what each does, and keep both."""
+    """Propose z's (random rewards over ``sample``, ``match`` of grounding windows, the grounding's own z's and,
+    with ``cfg.pairs``, every pair of state dimensions as a reward), observe what each does, and keep both."""
     states = np.asarray(grounding_states, np.float32)
     mean, std = states.mean(0), states.std(0) + 1e-6
     rng = np.random.default_rng(cfg.seed + 1)
@@ -213,6 +234,10 @@ def build_repertoire(model: FBModel, grounding_states: np.ndarray, grounding_epi
     z, family = propose(model, np.asarray(sample, np.float32), windows, cfg, match, mean, std)
     z = np.concatenate([z, np.asarray(grounding_z, np.float32).reshape(-1, model.cfg.z_dim)])
     family = np.concatenate([family, np.full(len(grounding_z), 3)])
+    if cfg.pairs:  # last, so a table with them begins with the rows (and rollout seeds) of one without
+        pairs = linear_reward_z(model, np.asarray(sample, np.float32), mean, std, pair_weights(states.shape[1]))
+        z = np.concatenate([z, pairs])
+        family = np.concatenate([family, np.full(len(pairs), FAMILIES.index("pair reward"))])
     stats = observe(model, z, cfg, mean, std, progress)
     meta = {"config": asdict(cfg), "model_sha256": model_sha256,
             "source": "rollouts of the FB model from seeded resets; no task reward"}
