@@ -357,7 +357,7 @@ def markdown(results: dict) -> str:
              "Windows start after the reset transient; every method gets the same clip; `mean reward` is the clip's "
              "per-step mean (x1000 = the return of holding it a whole episode). rlzero (default): "
              "`RLZero.load(domain).from_video(clip)`, the state encoder's predictions over the grounding set, "
-             "imitated with the domain's default method (closed form; kernel for the stickman); rlzero (previous "
+             "imitated with the domain's default method, named in its row (`rlzero.imitate.default_method`); rlzero (previous "
              "default): 8x8 pixels over the committed frame index with the "
              "Theorem 1 discriminator, where a frame index is committed. Reward inference is the same FB model given "
              "the task's true reward: the ceiling, not a competitor; `fraction` is each row's return over its. "
