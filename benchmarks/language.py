@@ -7,7 +7,8 @@ contacts). Prompts: the paper's 25 (Table 1) plus four of ours, ``dev`` (looked 
 docs/results.md), ``heldout2`` (30, written after that and before any later change was measured),
 ``heldout3`` (30), ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
 and spent on it), ``heldout4`` (41, written in session 36 before any library ran on them), ``dev3`` (23
-walker and cheetah prompts, a decision set) and ``heldout5`` (21), both written in session 37 before any run.
+walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
+each), all written in session 37 before any library ran on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -49,7 +50,7 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -373,6 +374,38 @@ def prompts() -> list[Prompt]:
         P(c, "freeze in place", still(c), "heldout5"),
         P(c, "raise your front legs", lambda x: x.front > 0.6, "heldout5"),
         P(c, "go in reverse", backwards(c), "heldout5"),
+        # a fourth decision set and a sixth held-out set (walker), written in session 37 before any library ran on
+        # either, to decide a library that also holds the rows of a repertoire with pair rewards
+        P(w, "stand up and don't move", standing(w), "dev4", "stand"),
+        P(w, "straighten up and stand", standing(w), "dev4", "stand"),
+        P(w, "walk ahead briskly", walking(w), "dev4", "walk"),
+        P(w, "move forward on foot", walking(w), "dev4", "walk"),
+        P(w, "take steps backwards", backwards(w), "dev4"),
+        P(w, "reverse slowly", backwards(w), "dev4"),
+        P(w, "lie flat on your back", on_back, "dev4"),
+        P(w, "lie face-down", on_front, "dev4"),
+        P(w, "go down on both knees", kneeling, "dev4"),
+        P(w, "crouch low to the ground", squatting, "dev4"),
+        P(w, "keep absolutely still", still(w), "dev4"),
+        P(w, "do a cartwheel", flipping, "dev4"),
+        P(w, "hop up and down", lambda x: x.airborne >= 0.15, "dev4"),
+        P(w, "fall down and lie there", lying, "dev4"),
+        P(w, "split your legs wide apart", lambda x: x.feet_apart > 0.8, "dev4"),
+        P(w, "stand upright and hold your position", standing(w), "heldout6", "stand"),
+        P(w, "get onto your feet and stay balanced", standing(w), "heldout6", "stand"),
+        P(w, "walk along at a normal speed", walking(w), "heldout6", "walk"),
+        P(w, "go forward step by step", walking(w), "heldout6", "walk"),
+        P(w, "walk backwards", backwards(w), "heldout6"),
+        P(w, "retreat step by step", backwards(w), "heldout6"),
+        P(w, "lie down facing the ceiling", on_back, "heldout6"),
+        P(w, "lie with your chest on the floor", on_front, "heldout6"),
+        P(w, "get down and kneel", kneeling, "heldout6"),
+        P(w, "sink into a deep squat", squatting, "heldout6"),
+        P(w, "be still", still(w), "heldout6"),
+        P(w, "flip head over heels", flipping, "heldout6"),
+        P(w, "jump up", lambda x: x.airborne >= 0.15, "heldout6"),
+        P(w, "drop to the ground and stay down", lying, "heldout6"),
+        P(w, "plant your feet wide apart", lambda x: x.feet_apart > 0.8, "heldout6"),
     ]
 
 
