@@ -169,6 +169,14 @@ def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_
     assert longer.qpos.shape == (4, 3, 9) and np.array_equal(longer.z, z)
     with pytest.raises(ValueError, match="other z's"):
         roll_out_behaviours(model, z[::-1].copy(), tmp_path / "r", cfg, progress=False)
+    odd = roll_out_behaviours(model, z[:3], tmp_path / "odd", cfg, progress=False)  # its last chunk holds one z
+    again = roll_out_behaviours(model, z, tmp_path / "odd", cfg, progress=False)
+    # the partial chunk is rolled out again with the same seeds, in a wider batch: equal up to float rounding
+    np.testing.assert_allclose(again.qpos[:3], odd.qpos, atol=1e-5)
+    np.testing.assert_array_equal(again.qpos[:2], odd.qpos[:2])
+    np.testing.assert_array_equal(again.z, z)
+    shorter_again = roll_out_behaviours(model, z[:3], tmp_path / "odd", cfg, progress=False)
+    np.testing.assert_array_equal(shorter_again.qpos, again.qpos[:3])
 
 
 def test_behaviour_z_put_the_grounding_zs_first_and_add_the_repertoires_proposals():

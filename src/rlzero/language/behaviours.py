@@ -5,7 +5,9 @@ z of the grounding set's table (half uniform on the sphere, half goal z's) is ro
 episode from a seeded reset, and the second half, where the start no longer matters, is kept: the joint
 positions every ``stride`` steps (for captions and pictures) and the states (for the closed form).
 Rollouts are saved in chunks as they finish, so an interrupted run resumes, and a longer list of z's that
-starts with the same ones reuses their chunks (each chunk is checked against the z's it is asked for).
+starts with the same ones reuses their chunks (each chunk is checked against the z's it is asked for; the
+shorter list's last, partial chunk is rolled out again whole, its episodes seeded as before; batched wider, their
+actions can differ in the last float bits).
 """
 
 from __future__ import annotations
@@ -53,6 +55,8 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
     for first in range(0, len(z), cfg.batch):
         path = folder / f"chunk-{first // cfg.batch:04d}.safetensors"
         zs = np.asarray(z[first : first + cfg.batch], np.float32)
+        if path.exists() and _is_shorter_prefix(load_file(str(path))["z"], zs):
+            path.unlink()  # the last chunk of a shorter list: rolled out again whole, with the same seeds
         if not path.exists():
             runs = rollout(model.domain, lambda s, zs=zs: model.act(s, zs), episodes=len(zs),
                            seed=cfg.seed * 100_003 + first, steps=cfg.steps)
@@ -62,7 +66,13 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
             if progress:
                 print(f"behaviours {model.domain}: {min(first + cfg.batch, len(z))}/{len(z)}", flush=True)
         part = load_file(str(path))
+        if _is_shorter_prefix(zs, part["z"]):  # a shorter list's last chunk, cached whole by a longer one
+            part = {k: v[: len(zs)] for k, v in part.items()}
         if not np.array_equal(part["z"], zs):
             raise ValueError(f"{path} holds rollouts of other z's than the ones asked for; give another --run folder")
         parts.append(part)
     return Behaviours(*(np.concatenate([p[k] for p in parts]) for k in ("z", "qpos", "states")))
+
+
+def _is_shorter_prefix(cached: np.ndarray, asked: np.ndarray) -> bool:
+    return len(cached) < len(asked) and np.array_equal(cached, asked[: len(cached)])
