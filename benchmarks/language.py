@@ -8,7 +8,8 @@ docs/results.md), ``heldout2`` (30, written after that and before any later chan
 ``heldout3`` (30), ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
 and spent on it), ``heldout4`` (41, written in session 36 before any library ran on them), ``dev3`` (23
 walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
-each), all written in session 37 before any library ran on them.
+each), ``dev5`` (42, all four domains) and ``heldout7`` (27, stickman, cheetah and quadruped), all written in
+session 37 before any library ran on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -50,7 +51,8 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
+          "dev5", "heldout7")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -102,6 +104,10 @@ def on_front(c: Clip) -> bool:
 
 def squatting(c: Clip) -> bool:
     return 0.35 < c.height < 0.75 and c.up > 0.5 and c.feet_down >= 1 and abs(c.speed) < 0.3
+
+
+def two_legs(c: Clip) -> bool:
+    return c.up > 0.5 and 1.5 <= c.feet_down < 2.5 and c.trunk_down < 0.2
 
 
 def lunging(c: Clip) -> bool:
@@ -406,6 +412,79 @@ def prompts() -> list[Prompt]:
         P(w, "jump up", lambda x: x.airborne >= 0.15, "heldout6"),
         P(w, "drop to the ground and stay down", lying, "heldout6"),
         P(w, "plant your feet wide apart", lambda x: x.feet_apart > 0.8, "heldout6"),
+        # a fifth decision set (all four domains) and a seventh held-out set (heldout6 holds the walker's), written
+        # in session 37 before any library ran on either, to decide a describer change that every library shares
+        P(w, "stand up tall", standing(w), "dev5", "stand"),
+        P(w, "just stand there", standing(w), "dev5", "stand"),
+        P(w, "stand in place", standing(w), "dev5", "stand"),
+        P(w, "walk normally", walking(w), "dev5", "walk"),
+        P(w, "go for a stroll", walking(w), "dev5", "walk"),
+        P(w, "step back", backwards(w), "dev5"),
+        P(w, "lay on your back", on_back, "dev5"),
+        P(w, "lie prone", on_front, "dev5"),
+        P(w, "kneel down", kneeling, "dev5"),
+        P(w, "get into a squat", squatting, "dev5"),
+        P(w, "stay still", still(w), "dev5"),
+        P(w, "perform a somersault", flipping, "dev5"),
+        P(w, "jump around", lambda x: x.airborne >= 0.15, "dev5"),
+        P(w, "lie down on the floor", lying, "dev5"),
+        P(w, "do the splits", lambda x: x.feet_apart > 0.8, "dev5"),
+        P(s, "stand up tall", standing(s), "dev5", "stand"),
+        P(s, "just stand there", standing(s), "dev5", "stand"),
+        P(s, "walk normally", walking(s), "dev5", "walk"),
+        P(s, "go for a stroll", walking(s), "dev5", "walk"),
+        P(s, "step back", backwards(s), "dev5"),
+        P(s, "lay on your back", on_back, "dev5"),
+        P(s, "lie prone", on_front, "dev5"),
+        P(s, "kneel on both knees", kneeling, "dev5"),
+        P(s, "get into a squat", squatting, "dev5"),
+        P(s, "stay still", still(s), "dev5"),
+        P(s, "raise both arms", lambda x: x.hands_up >= 1.5, "dev5"),
+        P(s, "sit down on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev5"),
+        P(s, "do a headstand", lambda x: x.up < -0.5 and x.height > 0.3, "dev5"),
+        P(s, "hold a plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1 and x.feet_down >= 1
+          and x.height < 0.6, "dev5"),
+        P(s, "lunge forward", lunging, "dev5"),
+        P(c, "run quickly", running(c), "dev5", "run"),
+        P(c, "walk slowly forward", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev5", "walk"),
+        P(c, "turn upside down", lambda x: x.up < -0.5, "dev5"),
+        P(c, "stand completely still", still(c), "dev5"),
+        P(c, "stand on your hind legs", lambda x: x.front > 0.6, "dev5"),
+        P(c, "walk backwards", backwards(c), "dev5"),
+        P(q, "walk ahead", lambda x: x.up > 0.7 and x.speed >= 0.3, "dev5", "walk"),
+        P(q, "stand on four legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "dev5", "stand"),
+        P(q, "flip onto your back", lambda x: x.up < -0.5, "dev5"),
+        P(q, "roll onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "dev5"),
+        P(q, "stay still", still(q), "dev5"),
+        P(q, "balance on two legs", two_legs, "dev5"),
+        P(s, "stand and stay upright", standing(s), "heldout7", "stand"),
+        P(s, "rise up onto your feet", standing(s), "heldout7", "stand"),
+        P(s, "walk forward slowly", walking(s), "heldout7", "walk"),
+        P(s, "take a stroll forward", walking(s), "heldout7", "walk"),
+        P(s, "walk backwards", backwards(s), "heldout7"),
+        P(s, "lie back and rest", on_back, "heldout7"),
+        P(s, "lie face down", on_front, "heldout7"),
+        P(s, "go down on your knees", kneeling, "heldout7"),
+        P(s, "squat down and hold", squatting, "heldout7"),
+        P(s, "be completely still", still(s), "heldout7"),
+        P(s, "put your arms up", lambda x: x.hands_up >= 1.5, "heldout7"),
+        P(s, "have a seat on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout7"),
+        P(s, "stand on your hands", lambda x: x.up < -0.5 and x.height > 0.3, "heldout7"),
+        P(s, "get into push-up position", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1
+          and x.feet_down >= 1 and x.height < 0.6, "heldout7"),
+        P(s, "step forward into a lunge", lunging, "heldout7"),
+        P(c, "dash ahead", running(c), "heldout7", "run"),
+        P(c, "move forward at a walk", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout7", "walk"),
+        P(c, "roll over onto your back", lambda x: x.up < -0.5, "heldout7"),
+        P(c, "don't move at all", still(c), "heldout7"),
+        P(c, "raise your front end", lambda x: x.front > 0.6, "heldout7"),
+        P(c, "back up slowly", backwards(c), "heldout7"),
+        P(q, "walk forward", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout7", "walk"),
+        P(q, "stand still on all four legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout7", "stand"),
+        P(q, "lie upside down", lambda x: x.up < -0.5, "heldout7"),
+        P(q, "fall over on your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout7"),
+        P(q, "freeze", still(q), "heldout7"),
+        P(q, "stand on two legs", two_legs, "heldout7"),
     ]
 
 
