@@ -74,5 +74,6 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
     return Behaviours(*(np.concatenate([p[k] for p in parts]) for k in ("z", "qpos", "states")))
 
 
-def _is_shorter_prefix(cached: np.ndarray, asked: np.ndarray) -> bool:
-    return len(cached) < len(asked) and np.array_equal(cached, asked[: len(cached)])
+def _is_shorter_prefix(a: np.ndarray, b: np.ndarray) -> bool:
+    """``a`` holds fewer rows than ``b``, and ``b`` begins with them."""
+    return len(a) < len(b) and np.array_equal(a, b[: len(a)])
