@@ -8,8 +8,8 @@ docs/results.md), ``heldout2`` (30, written after that and before any later chan
 ``heldout3`` (30), ``dev2`` (15 stickman and 15 walker prompts, each written to decide one change
 and spent on it), ``heldout4`` (41, written in session 36 before any library ran on them), ``dev3`` (23
 walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
-each), ``dev5`` (42, all four domains) and ``heldout7`` (27, stickman, cheetah and quadruped), all written in
-session 37 before any library ran on them.
+each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and quadruped), ``dev6`` and
+``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -52,7 +52,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7")
+          "dev5", "heldout7", "dev6", "heldout8")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -485,6 +485,94 @@ def prompts() -> list[Prompt]:
         P(q, "fall over on your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout7"),
         P(q, "freeze", still(q), "heldout7"),
         P(q, "stand on two legs", two_legs, "heldout7"),
+        # a sixth decision set and an eighth held-out set, written in session 37 before any library ran on either,
+        # to decide the describer change on the committed libraries' own clips
+        P(w, "stand straight", standing(w), "dev6", "stand"),
+        P(w, "remain on your feet without moving", standing(w), "dev6", "stand"),
+        P(w, "walk on", walking(w), "dev6", "walk"),
+        P(w, "amble forward", walking(w), "dev6", "walk"),
+        P(w, "back off", backwards(w), "dev6"),
+        P(w, "recline on your back", on_back, "dev6"),
+        P(w, "lie down on your front", on_front, "dev6"),
+        P(w, "kneel on the ground and wait", kneeling, "dev6"),
+        P(w, "hunker down", squatting, "dev6"),
+        P(w, "stop moving", still(w), "dev6"),
+        P(w, "do a flip", flipping, "dev6"),
+        P(w, "bounce up and down", lambda x: x.airborne >= 0.15, "dev6"),
+        P(w, "lie down on the ground", lying, "dev6"),
+        P(w, "stand with your feet far apart", lambda x: x.feet_apart > 0.8, "dev6"),
+        P(w, "drop into a lunge", lunging, "dev6"),
+        P(s, "stand straight", standing(s), "dev6", "stand"),
+        P(s, "remain on your feet without moving", standing(s), "dev6", "stand"),
+        P(s, "walk on", walking(s), "dev6", "walk"),
+        P(s, "amble forward", walking(s), "dev6", "walk"),
+        P(s, "back off", backwards(s), "dev6"),
+        P(s, "recline on your back", on_back, "dev6"),
+        P(s, "lie flat on your stomach", on_front, "dev6"),
+        P(s, "kneel on the ground and wait", kneeling, "dev6"),
+        P(s, "hunker down", squatting, "dev6"),
+        P(s, "stop moving", still(s), "dev6"),
+        P(s, "put your hands in the air", lambda x: x.hands_up >= 1.5, "dev6"),
+        P(s, "sit on the ground", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev6"),
+        P(s, "turn yourself upside down", lambda x: x.up < -0.5 and x.height > 0.3, "dev6"),
+        P(s, "get into a plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1
+          and x.feet_down >= 1 and x.height < 0.6, "dev6"),
+        P(s, "do a lunge", lunging, "dev6"),
+        P(c, "go as fast as possible", running(c), "dev6", "run"),
+        P(c, "walk forward", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev6", "walk"),
+        P(c, "get onto your back", lambda x: x.up < -0.5, "dev6"),
+        P(c, "stay put", still(c), "dev6"),
+        P(c, "rear up", lambda x: x.front > 0.6, "dev6"),
+        P(c, "go backwards slowly", backwards(c), "dev6"),
+        P(q, "move forward", lambda x: x.up > 0.7 and x.speed >= 0.3, "dev6", "walk"),
+        P(q, "stand up straight on your legs", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "dev6", "stand"),
+        P(q, "get onto your back", lambda x: x.up < -0.5, "dev6"),
+        P(q, "topple onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "dev6"),
+        P(q, "stop moving", still(q), "dev6"),
+        P(q, "lift two legs off the ground", two_legs, "dev6"),
+        P(w, "stand tall without moving", standing(w), "heldout8", "stand"),
+        P(w, "get up and stand still", standing(w), "heldout8", "stand"),
+        P(w, "walk at an easy pace", walking(w), "heldout8", "walk"),
+        P(w, "head forward on foot", walking(w), "heldout8", "walk"),
+        P(w, "move backward", backwards(w), "heldout8"),
+        P(w, "lie on your back with your face up", on_back, "heldout8"),
+        P(w, "lie face downward", on_front, "heldout8"),
+        P(w, "kneel and stay", kneeling, "heldout8"),
+        P(w, "squat and hold the position", squatting, "heldout8"),
+        P(w, "freeze completely", still(w), "heldout8"),
+        P(w, "somersault backwards twice", flipping, "heldout8"),
+        P(w, "jump high", lambda x: x.airborne >= 0.15, "heldout8"),
+        P(w, "fall to the floor", lying, "heldout8"),
+        P(w, "open your legs wide", lambda x: x.feet_apart > 0.8, "heldout8"),
+        P(w, "step into a deep lunge", lunging, "heldout8"),
+        P(s, "stand tall without moving", standing(s), "heldout8", "stand"),
+        P(s, "get up and stand still", standing(s), "heldout8", "stand"),
+        P(s, "walk at an easy pace", walking(s), "heldout8", "walk"),
+        P(s, "head forward on foot", walking(s), "heldout8", "walk"),
+        P(s, "move backward", backwards(s), "heldout8"),
+        P(s, "lie on your back with your face up", on_back, "heldout8"),
+        P(s, "lie face downward", on_front, "heldout8"),
+        P(s, "kneel and stay", kneeling, "heldout8"),
+        P(s, "squat and hold the position", squatting, "heldout8"),
+        P(s, "freeze completely", still(s), "heldout8"),
+        P(s, "lift your arms high", lambda x: x.hands_up >= 1.5, "heldout8"),
+        P(s, "sit down and rest", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout8"),
+        P(s, "balance on your head", lambda x: x.up < -0.5 and x.height > 0.3, "heldout8"),
+        P(s, "hold yourself in a plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2 and x.hands_down >= 1
+          and x.feet_down >= 1 and x.height < 0.6, "heldout8"),
+        P(s, "step into a deep lunge", lunging, "heldout8"),
+        P(c, "run ahead at top speed", running(c), "heldout8", "run"),
+        P(c, "walk at a steady pace", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout8", "walk"),
+        P(c, "flip belly up", lambda x: x.up < -0.5, "heldout8"),
+        P(c, "freeze completely", still(c), "heldout8"),
+        P(c, "lift your front up", lambda x: x.front > 0.6, "heldout8"),
+        P(c, "walk backwards slowly", backwards(c), "heldout8"),
+        P(q, "walk ahead slowly", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout8", "walk"),
+        P(q, "stand on all four feet", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout8", "stand"),
+        P(q, "flip belly up", lambda x: x.up < -0.5, "heldout8"),
+        P(q, "lie down sideways", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout8"),
+        P(q, "freeze completely", still(q), "heldout8"),
+        P(q, "stand on just two legs", two_legs, "heldout8"),
     ]
 
 
