@@ -55,17 +55,16 @@ def roll_out_behaviours(model: FBModel, z: np.ndarray, folder: str | Path,
     for first in range(0, len(z), cfg.batch):
         path = folder / f"chunk-{first // cfg.batch:04d}.safetensors"
         zs = np.asarray(z[first : first + cfg.batch], np.float32)
-        if path.exists() and _is_shorter_prefix(load_file(str(path))["z"], zs):
-            path.unlink()  # the last chunk of a shorter list: rolled out again whole, with the same seeds
-        if not path.exists():
+        part = load_file(str(path)) if path.exists() else None
+        if part is None or _is_shorter_prefix(part["z"], zs):  # a shorter list's last chunk is rolled out again
             runs = rollout(model.domain, lambda s, zs=zs: model.act(s, zs), episodes=len(zs),
                            seed=cfg.seed * 100_003 + first, steps=cfg.steps)
             keep = slice(cfg.keep_from, cfg.steps + 1, cfg.stride)
-            save_tensors(path, {"z": zs, "qpos": runs.physics[:, keep, :nq].astype(np.float32),
-                                "states": runs.states[:, keep].astype(np.float32)})
+            part = {"z": zs, "qpos": runs.physics[:, keep, :nq].astype(np.float32),
+                    "states": runs.states[:, keep].astype(np.float32)}
+            save_tensors(path, part)
             if progress:
                 print(f"behaviours {model.domain}: {min(first + cfg.batch, len(z))}/{len(z)}", flush=True)
-        part = load_file(str(path))
         if _is_shorter_prefix(zs, part["z"]):  # a shorter list's last chunk, cached whole by a longer one
             part = {k: v[: len(zs)] for k, v in part.items()}
         if not np.array_equal(part["z"], zs):
