@@ -9,7 +9,8 @@ docs/results.md), ``heldout2`` (30, written after that and before any later chan
 and spent on it), ``heldout4`` (41, written in session 36 before any library ran on them), ``dev3`` (23
 walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
 each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and quadruped), ``dev6`` and
-``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them.
+``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them, and
+``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -52,7 +53,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -573,6 +574,36 @@ def prompts() -> list[Prompt]:
         P(q, "lie down sideways", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout8"),
         P(q, "freeze completely", still(q), "heldout8"),
         P(q, "stand on just two legs", two_legs, "heldout8"),
+        P(w, "rise to your feet and hold", standing(w), "dev7", "stand"),
+        P(w, "be upright and motionless", standing(w), "dev7", "stand"),
+        P(w, "take a stroll", walking(w), "dev7", "walk"),
+        P(w, "march ahead", walking(w), "dev7", "walk"),
+        P(w, "travel rearward", backwards(w), "dev7"),
+        P(w, "rest on your back", on_back, "dev7"),
+        P(w, "lie with your belly on the floor", on_front, "dev7"),
+        P(w, "drop down onto your knees", kneeling, "dev7"),
+        P(w, "settle into a deep knee bend", squatting, "dev7"),
+        P(w, "become perfectly motionless", still(w), "dev7"),
+        P(w, "flop down onto the ground", lying, "dev7"),
+        P(w, "lunge forward and hold it", lunging, "dev7"),
+        P(w, "roll right over in the air", flipping, "dev7"),
+        P(w, "leap off the ground", lambda x: x.airborne >= 0.15, "dev7"),
+        P(w, "spread your feet wide", lambda x: x.feet_apart > 0.8, "dev7"),
+        P(s, "rise to your feet and hold", standing(s), "dev7", "stand"),
+        P(s, "be upright and motionless", standing(s), "dev7", "stand"),
+        P(s, "take a stroll", walking(s), "dev7", "walk"),
+        P(s, "march ahead", walking(s), "dev7", "walk"),
+        P(s, "travel rearward", backwards(s), "dev7"),
+        P(s, "rest on your back", on_back, "dev7"),
+        P(s, "lie with your belly on the floor", on_front, "dev7"),
+        P(s, "drop down onto your knees", kneeling, "dev7"),
+        P(s, "settle into a deep knee bend", squatting, "dev7"),
+        P(s, "become perfectly motionless", still(s), "dev7"),
+        P(s, "flop down onto the ground", lying, "dev7"),
+        P(s, "lunge forward and hold it", lunging, "dev7"),
+        P(s, "reach both hands to the sky", lambda x: x.hands_up >= 1.5, "dev7"),
+        P(s, "take a seat on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev7"),
+        P(s, "get into a handstand", lambda x: x.up < -0.5 and x.height > 0.3, "dev7"),
     ]
 
 
