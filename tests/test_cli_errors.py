@@ -48,6 +48,15 @@ def test_caption_with_repertoire_without_one_says_how_to_make_it_before_any_work
     assert "`rlzero repertoire --domain walker --publish`" in err and not (tmp_path / "run").exists()
 
 
+def test_caption_keep_refuses_a_missing_library_and_one_of_other_zs_before_any_work(tmp_path):
+    err = _run("caption", "--domain", "walker", "--run", str(tmp_path / "run"), "--keep", str(tmp_path / "none"))
+    assert "--keep: no caption library at" in err
+    # the committed walker library holds the repertoire's z's too: without --with-repertoire it is no prefix
+    err = _run("caption", "--domain", "walker", "--run", str(tmp_path / "run"), "--out", str(tmp_path / "out"),
+               "--keep", str(REPO_ARTIFACTS / "walker" / "language" / "behaviours"))
+    assert "other z's than the first 1824" in err and not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
 def test_unknown_domain(command):
     err = _run(*command, "--domain", "humanoidx")

@@ -57,6 +57,14 @@ def test_captions_follow_the_states():
     assert "flip_forward" in describe.labels("walker", _clip(flip))
 
 
+def test_a_travelling_clip_names_its_posture_only_beside_its_motion():
+    walking = np.repeat(STANDING[None], 20, 0)
+    walking[:, 1] = np.linspace(0, 1.9, 20)
+    caps = describe.captions("walker", _clip(walking))
+    assert "stand up" not in caps and "walk" in caps and "standing upright, walking forwards" in caps
+    assert "stand up" in describe.captions("walker", _clip(np.repeat(STANDING[None], 20, 0)))
+
+
 def test_every_label_a_rule_gives_has_phrasings():
     rng = np.random.default_rng(0)
     fields = Clip.__dataclass_fields__
@@ -154,6 +162,32 @@ def test_a_behaviour_keeps_only_the_captions_every_reset_earns(text):
     with pytest.raises(ValueError, match="same z"):
         CaptionLibrary.from_behaviours("walker", first, model, text, BehaviourConfig(),
                                        also=[Behaviours(z[::-1].copy(), second.qpos, states)])
+
+
+def test_a_kept_library_leads_the_new_one_recaptioned_and_its_rollouts_are_not_repeated(text):
+    library, model, states = _library(text)
+    walking = np.repeat(STANDING[None], 11, 0)
+    walking[:, 1] = np.linspace(0, 0.4, 11)  # 0.4 m in 10 control steps (0.25 s): a walk
+    z = model.sample_z(1)
+    extra = Behaviours(z, walking[None], states[:1])
+    grown = CaptionLibrary.from_behaviours("walker", extra, model, text, BehaviourConfig(stride=1), kept=library)
+    assert len(grown.clip_captions) == 4 and grown.meta["kept"]["clips"] == 3
+    np.testing.assert_array_equal(grown.mean_b[:3], library.mean_b)
+    np.testing.assert_array_equal(grown.source_z[3], z[0])
+    def texts(lib: CaptionLibrary, clip: int) -> list[str]:
+        return [lib.captions[i] for i in lib.clip_captions[clip]]
+
+    assert texts(grown, 1) == texts(library, 1)
+    walks = texts(grown, 3)
+    assert "walk" in walks and "stand up" not in walks
+    # recaptioning drops what today's describer no longer gives and adds nothing the resets did not agree on
+    assert library.recaptioned() == [texts(library, i) for i in range(3)]
+    moved = replace(library, features=library.features[[0, 0, 2]])  # clip 1 (on its back) now reads as standing
+    now = moved.recaptioned()[1]
+    assert "lying on its back" not in now and "stand up" not in now and "staying still" in now
+    with pytest.raises(ValueError, match="behaviours library"):
+        CaptionLibrary.from_behaviours("walker", extra, model, text, BehaviourConfig(),
+                                       kept=replace(library, kind="grounding"))
 
 
 def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_zs(tmp_path):

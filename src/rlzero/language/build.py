@@ -24,8 +24,8 @@ from ..files import file_sha256
 from ..imagine.inference import Imaginer
 from ..imagine.mapper import LatentMapper, MapperConfig, bfm_fingerprint, train_mapper
 from ..imitate.repertoire import FAMILIES, TABLE_FILE, Repertoire
-from ..project.grounding import META_FILE, GroundingSet
-from .behaviours import BehaviourConfig, roll_out_behaviours
+from ..project.grounding import META_FILE, GroundingSet, qpos_dim
+from .behaviours import BehaviourConfig, Behaviours, roll_out_behaviours
 from .bridge import BRIDGE_DIR, build_bridge
 from .library import CaptionLibrary
 
@@ -45,11 +45,13 @@ def behaviour_z(grounding: GroundingSet, repertoire: Repertoire | None) -> np.nd
 
 
 def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
-          mapper_steps: int = 3000, seed: int = 0, resets: int = 1,
-          repertoire_folder: Path | None = None) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+          mapper_steps: int = 3000, seed: int = 0, resets: int = 1, repertoire_folder: Path | None = None,
+          keep: Path | None = None) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
     """``resets`` > 1 rolls every behaviour z out from that many resets (seeds ``seed``, ``seed`` + 1, ...) and
     keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`). ``repertoire_folder`` adds
-    that repertoire's proposed z's to the behaviours; it must have been made with this FB model."""
+    that repertoire's proposed z's to the behaviours; it must have been made with this FB model. ``keep``: a
+    behaviours library of the first z's of that list, whose clips are kept and recaptioned instead of rolled
+    out again; only the z's after them are rolled out."""
     if resets < 1:
         raise ValueError(f"resets must be at least 1, got {resets}")
     grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
@@ -57,15 +59,19 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
     model = FBModel.load(model_dir, expected_domain=domain)
     repertoire = None if repertoire_folder is None else Repertoire.load(
         repertoire_folder, expected_domain=domain, model_sha256=model.sha256)
+    z = behaviour_z(grounding, repertoire)
+    kept = None if keep is None else CaptionLibrary.load(keep, expected_domain=domain)
+    done = 0 if kept is None else _kept_prefix(kept, z, keep)
     encoder = TextEncoder()
     folder = Path(folder)
     libraries = {"grounding": CaptionLibrary.build(grounding, model, encoder, meta["config"]["z_every"],
                                                    grounding_sha256=meta["sha256"])}
     cfg = BehaviourConfig(seed=seed)
-    z = behaviour_z(grounding, repertoire)
-    runs = [roll_out_behaviours(model, z, Path(run) / f"reset-{seed + r}", BehaviourConfig(seed=seed + r))
-            for r in range(resets)]
-    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:])
+    cache = [Path(run) / (f"reset-{seed + r}" + (f"-from-{done}" if done else "")) for r in range(resets)]
+    runs = [roll_out_behaviours(model, z[done:], path, BehaviourConfig(seed=seed + r)) if done < len(z)
+            else _no_behaviours(model, cfg) for r, path in enumerate(cache)]
+    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:],
+                                                             kept=kept)
     if repertoire is not None:
         libraries["behaviours"].meta["repertoire"] = {"sha256": file_sha256(Path(repertoire_folder) / TABLE_FILE),
                                                       "z": len(z) - BEHAVIOURS}
@@ -85,6 +91,22 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
         bridge.save(folder / BRIDGE_DIR)
         stats.update({f"bridge_{k}": v for k, v in bridge_stats.items()})
     return libraries, stats
+
+
+def _kept_prefix(kept: CaptionLibrary, z: np.ndarray, folder: Path) -> int:
+    """How many of ``z`` the kept library holds: its clips must be of the list's first z's, in order (it
+    stores them in fp16)."""
+    n = len(kept.source_z)
+    if n > len(z) or not np.array_equal(kept.source_z, z[:n].astype(np.float16).astype(np.float32)):
+        raise ValueError(f"{folder} holds behaviours of other z's than the first {n} of this domain's list; "
+                         "keep only a library made from the same grounding set (and repertoire)")
+    return n
+
+
+def _no_behaviours(model: FBModel, cfg: BehaviourConfig) -> Behaviours:
+    kept_steps = len(range(cfg.keep_from, cfg.steps + 1, cfg.stride))
+    return Behaviours(np.zeros((0, model.cfg.z_dim), np.float32), np.zeros((0, kept_steps, qpos_dim(model.domain))),
+                      np.zeros((0, kept_steps, model.cfg.obs_dim)))
 
 
 def load_mapper(folder: str | Path, model: FBModel) -> LatentMapper:

@@ -18,6 +18,8 @@ def caption(
     seed: int = typer.Option(0),
     resets: int = typer.Option(1, help="resets each behaviour z is rolled out from; a z keeps the captions all earn"),
     with_repertoire: bool = typer.Option(False, help="also roll out and caption the z's of the domain's repertoire"),
+    keep: Path = typer.Option(None, help="a behaviours library of the first z's (e.g. the committed one): its clips "
+                              "are kept and recaptioned, only the z's after them are rolled out"),
 ) -> None:
     """Caption the grounding set's clips and z rollouts from resets, embed the captions offline, train the mapper."""
     import torch
@@ -34,6 +36,8 @@ def caption(
     if with_repertoire and not (repertoire_dir(domain) / "repertoire.json").exists():
         fail(f"--with-repertoire: no repertoire for {domain} at {repertoire_dir(domain)}; make one with "
              f"`rlzero repertoire --domain {domain} --publish`")
+    if keep is not None and not (keep / "captions.json").exists():
+        fail(f"--keep: no caption library at {keep} (its captions.json is missing)")
     from .build import build
 
     torch.set_num_threads(1)
@@ -41,7 +45,8 @@ def caption(
     try:
         libraries, stats = build(domain, folder, model_dir=bfm_dir(domain), grounding_folder=grounding_dir(domain),
                                  run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed,
-                                 resets=resets, repertoire_folder=repertoire_dir(domain) if with_repertoire else None)
+                                 resets=resets, repertoire_folder=repertoire_dir(domain) if with_repertoire else None,
+                                 keep=keep)
     except (RuntimeError, ValueError, OSError) as exc:
         fail(str(exc))
     for kind, library in libraries.items():

@@ -176,12 +176,20 @@ def labels(domain: str, c: Clip) -> list[str]:
     return [x for x in (pose, move) if x] + extras(domain, c, pose)
 
 
+#: motions that take the body somewhere: a clip doing one is not captioned with its posture alone
+TRAVELS = frozenset({"slow_forward", "slow_backward", "walk_forward", "walk_backward", "run_forward", "run_backward",
+                     "crawl_forward", "crawl_backward", "hopping", "flip_forward", "flip_backward", "rolling"})
+
+
 def captions(domain: str, c: Clip) -> list[str]:
-    """Every phrasing of every label, and posture-motion sentences, for one clip."""
+    """Every phrasing of every label, and posture-motion sentences, for one clip. A travelling clip's posture
+    is named only beside its motion ("standing upright, walking forwards"): alone, "stand up" would tie a
+    walker striding upright with one standing still, and a stand prompt would replay either."""
     noun = NOUNS[domain]
     tags = labels(domain, c)
-    out = [p.format(body=noun) for t in tags for p in PHRASES[t]]
     pose = posture(domain, c)
+    travels = any(t in TRAVELS for t in tags)
+    out = [p.format(body=noun) for t in tags if not (travels and t == pose) for p in PHRASES[t]]
     rest = [t for t in tags if t != pose]
     if pose and rest:
         for first in PHRASES[pose][:2]:

@@ -120,18 +120,21 @@ class CaptionLibrary:
 
     @classmethod
     def _captioned(cls, domain: str, kind: str, clips: list[Clip], encoder: TextEncoder, mean_b: np.ndarray,
-                   source_z: np.ndarray, meta: dict, agree: Sequence[list[Clip]] = (), **where) -> CaptionLibrary:
-        """Caption ``clips``, embed the unique captions once, and assemble the library. With ``agree`` (other
-        clips of the same behaviours), clip i keeps only the captions that every ``agree[j][i]`` earns too."""
-        vocab: dict[str, int] = {}
-        ids = []
-        for i, c in enumerate(clips):
+                   source_z: np.ndarray, meta: dict, agree: Sequence[list[Clip]] = (),
+                   given: Sequence[list[str]] = (), **where) -> CaptionLibrary:
+        """Caption ``clips``, embed the unique captions once, and assemble the library. ``given``: the captions
+        of the first ``len(given)`` clips, decided elsewhere (clips kept from another library). With ``agree``
+        (other clips of the same behaviours as the rest), clip i keeps only the captions every ``agree[j][i]``
+        earns too."""
+        texts = list(given)
+        for i, c in enumerate(clips[len(given):]):
             held = [set(describe.captions(domain, other[i])) for other in agree]
-            ids.append([vocab.setdefault(t, len(vocab)) for t in describe.captions(domain, c)
-                        if all(t in h for h in held)])
+            texts.append([t for t in describe.captions(domain, c) if all(t in h for h in held)])
+        vocab: dict[str, int] = {}
+        ids = [np.array([vocab.setdefault(t, len(vocab)) for t in c], np.int32) for c in texts]
         meta = {"format": FORMAT, "version": VERSION, "domain": domain, "kind": kind, "encoder": encoder.spec,
                 **meta, "captions": list(vocab)}
-        return cls(domain, kind, list(vocab), encoder.encode(list(vocab)), [np.array(c, np.int32) for c in ids],
+        return cls(domain, kind, list(vocab), encoder.encode(list(vocab)), ids,
                    [describe.labels(domain, c) for c in clips],
                    np.array([[getattr(c, f.name) for f in fields(Clip)] for c in clips], np.float32),
                    mean_b.astype(np.float32), source_z.astype(np.float32), meta, **where)
@@ -154,26 +157,52 @@ class CaptionLibrary:
 
     @classmethod
     def from_behaviours(cls, domain: str, behaviours: Behaviours, model: FBModel, encoder: TextEncoder,
-                        cfg: BehaviourConfig, also: Sequence[Behaviours] = ()) -> CaptionLibrary:
+                        cfg: BehaviourConfig, also: Sequence[Behaviours] = (),
+                        kept: CaptionLibrary | None = None) -> CaptionLibrary:
         """One clip per z: the kept second half of its rollout from a fresh reset, captioned.
 
         ``also``: rollouts of the same z's from other resets. A z keeps only the captions that all of its
         rollouts earn, so a prompt is matched with what the z does from any start, not from one: a
-        stickman z captioned "walk" from one reset lay on its back from the benchmark's."""
+        stickman z captioned "walk" from one reset lay on its back from the benchmark's.
+        ``kept``: a behaviours library whose clips come first, as they are, recaptioned by :meth:`recaptioned`
+        (rolled out again on another machine, the same z's can end in other behaviours)."""
         if any(not np.array_equal(other.z, behaviours.z) for other in also):
             raise ValueError("rollouts from other resets must be of the same z's, in the same order")
+        if kept is not None and kept.kind != "behaviours":
+            raise ValueError(f"only a behaviours library's clips can be kept, not a {kept.kind} library's")
         dt = control_dt(domain) * cfg.stride
         clips = [Clip.of(frames(domain, q), dt) for q in behaviours.qpos]
         agree = [[Clip.of(frames(domain, q), dt) for q in other.qpos] for other in also]
-        mean_b = model.backward(behaviours.states).mean(1)
+        mean_b = model.backward(behaviours.states).mean(1) if len(behaviours.z) else np.zeros((0, model.cfg.z_dim))
         pick = np.linspace(0, behaviours.qpos.shape[1] - 1, SHOWN).round().astype(int)
+        shown, shown_states = behaviours.qpos[:, pick], behaviours.states[:, pick]
         meta = {"behaviours": asdict(cfg), "source": "z rollouts from fresh resets, second halves captioned"}
         if also:
             meta["resets"] = 1 + len(also)
             meta["source"] = (f"z rollouts from {1 + len(also)} fresh resets each, second halves captioned; a z keeps "
                               "the captions all its rollouts earn")
-        return cls._captioned(domain, "behaviours", clips, encoder, mean_b, behaviours.z, meta, agree,
-                              shown=behaviours.qpos[:, pick], shown_states=behaviours.states[:, pick])
+        given: list[list[str]] = []
+        source_z = behaviours.z
+        if kept is not None:
+            given = kept.recaptioned()
+            clips = [Clip(*row.tolist()) for row in kept.features] + clips
+            mean_b = np.concatenate([kept.mean_b, mean_b])
+            source_z = np.concatenate([kept.source_z, source_z])
+            shown = np.concatenate([kept.shown, shown.astype(np.float32)])
+            shown_states = np.concatenate([kept.shown_states, shown_states.astype(np.float32)])
+            meta["kept"] = {"clips": len(given), "sha256": kept.meta.get("sha256"), "source": kept.meta["source"],
+                            "resets": kept.meta.get("resets", 1)}
+        return cls._captioned(domain, "behaviours", clips, encoder, mean_b, source_z, meta, agree, given,
+                              shown=shown, shown_states=shown_states)
+
+    def recaptioned(self) -> list[list[str]]:
+        """Each clip's captions by today's describer from its stored features, within the captions it holds:
+        the resets it was rolled out from agreed on those, and the features are of one of them."""
+        out = []
+        for row, ids in zip(self.features, self.clip_captions):
+            now = set(describe.captions(self.domain, Clip(*row.tolist())))
+            out.append([self.captions[i] for i in ids if self.captions[i] in now])
+        return out
 
     def save(self, folder: str | Path) -> Path:
         caps, cap_off = _csr([c.tolist() for c in self.clip_captions])
