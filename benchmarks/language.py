@@ -10,7 +10,8 @@ and spent on it), ``heldout4`` (41, written in session 36 before any library ran
 walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
 each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and quadruped), ``dev6`` and
 ``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them, and
-``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set).
+``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` (15 walker prompts,
+session 38, written before any library ran on them).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -53,7 +54,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -604,6 +605,21 @@ def prompts() -> list[Prompt]:
         P(s, "reach both hands to the sky", lambda x: x.hands_up >= 1.5, "dev7"),
         P(s, "take a seat on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev7"),
         P(s, "get into a handstand", lambda x: x.up < -0.5 and x.height > 0.3, "dev7"),
+        P(w, "come to a standstill on both feet", standing(w), "heldout9", "stand"),
+        P(w, "stand erect and do not budge", standing(w), "heldout9", "stand"),
+        P(w, "proceed forward at walking speed", walking(w), "heldout9", "walk"),
+        P(w, "go for a little walk", walking(w), "heldout9", "walk"),
+        P(w, "step back slowly", backwards(w), "heldout9"),
+        P(w, "lie supine on the ground", on_back, "heldout9"),
+        P(w, "lie flat with your stomach down", on_front, "heldout9"),
+        P(w, "rest on your knees", kneeling, "heldout9"),
+        P(w, "hold a low squat", squatting, "heldout9"),
+        P(w, "remain perfectly still", still(w), "heldout9"),
+        P(w, "turn a full somersault", flipping, "heldout9"),
+        P(w, "hop into the air", lambda x: x.airborne >= 0.15, "heldout9"),
+        P(w, "drop down and lie there", lying, "heldout9"),
+        P(w, "stand with a wide stance", lambda x: x.feet_apart > 0.8, "heldout9"),
+        P(w, "hold a lunge position", lunging, "heldout9"),
     ]
 
 
