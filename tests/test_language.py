@@ -190,6 +190,15 @@ def test_a_kept_library_leads_the_new_one_recaptioned_and_its_rollouts_are_not_r
                                        kept=replace(library, kind="grounding"))
 
 
+def test_of_equally_captioned_clips_the_pool_takes_those_more_resets_agreed_on_first(text):
+    library, model, states = _library(text)  # one reset: clips 0 and 2 stand
+    z = model.sample_z(1)
+    stand = Behaviours(z, np.repeat(STANDING[None], 11, 0)[None], states[:1])
+    grown = CaptionLibrary.from_behaviours("walker", stand, model, text, BehaviourConfig(), also=[stand], kept=library)
+    assert grown.resets().tolist() == [1, 1, 1, 2]
+    assert grown.match(text.encode(["get up and stand"])[0]).clips.tolist() == [3, 0, 2]
+
+
 def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_zs(tmp_path):
     model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
                     "walker").eval()

@@ -245,11 +245,21 @@ class CaptionLibrary:
                    shown=t["shown"].astype(np.float32) if "shown" in t else None,
                    shown_states=t["shown_states"].astype(np.float32) if "shown_states" in t else None)
 
+    def resets(self) -> np.ndarray:
+        """Per clip, how many rollouts its captions were agreed on: a kept library's clips count its resets."""
+        kept = self.meta.get("kept", {})
+        n = kept.get("clips", 0)
+        out = np.full(len(self.clip_captions), self.meta.get("resets", 1), np.int64)
+        out[:n] = kept.get("resets", 1)
+        return out
+
     def match(self, prompt: np.ndarray) -> Match:
-        """The clips whose best caption is closest to the unit prompt embedding ``prompt``."""
+        """The clips whose best caption is closest to the unit prompt embedding ``prompt``. Of clips that score
+        alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
+        captioned clips should hold the ones seen to do it from more starts."""
         cos = self.embeddings @ np.asarray(prompt, np.float32)
         scores = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
-        order = np.argsort(-scores, kind="stable")[:MAX_CLIPS]
+        order = np.lexsort((np.arange(len(scores)), -self.resets(), -scores))[:MAX_CLIPS]
         chosen = order[scores[order] >= scores[order[0]] - MARGIN]
         best = np.argsort(-cos, kind="stable")[:5]
         return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best])
