@@ -10,8 +10,8 @@ and spent on it), ``heldout4`` (41, written in session 36 before any library ran
 walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``heldout6`` (15 walker prompts
 each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and quadruped), ``dev6`` and
 ``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them, and
-``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` (15 walker prompts,
-session 38, written before any library ran on them).
+``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` and ``heldout10`` (15 walker
+prompts each, session 38, each written before any library ran on it).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -54,7 +54,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -620,6 +620,21 @@ def prompts() -> list[Prompt]:
         P(w, "drop down and lie there", lying, "heldout9"),
         P(w, "stand with a wide stance", lambda x: x.feet_apart > 0.8, "heldout9"),
         P(w, "hold a lunge position", lunging, "heldout9"),
+        P(w, "stay on your feet and keep still", standing(w), "heldout10", "stand"),
+        P(w, "hold an upright stance", standing(w), "heldout10", "stand"),
+        P(w, "walk straight ahead", walking(w), "heldout10", "walk"),
+        P(w, "keep walking forward", walking(w), "heldout10", "walk"),
+        P(w, "back away", backwards(w), "heldout10"),
+        P(w, "lie back with your face to the sky", on_back, "heldout10"),
+        P(w, "lie on your tummy", on_front, "heldout10"),
+        P(w, "go down onto one knee", kneeling, "heldout10"),
+        P(w, "crouch down low and wait", squatting, "heldout10"),
+        P(w, "do not move a muscle", still(w), "heldout10"),
+        P(w, "go heels over head once", flipping, "heldout10"),
+        P(w, "spring up into the air", lambda x: x.airborne >= 0.15, "heldout10"),
+        P(w, "lie down flat", lying, "heldout10"),
+        P(w, "put your feet far from each other", lambda x: x.feet_apart > 0.8, "heldout10"),
+        P(w, "sink into a lunge", lunging, "heldout10"),
     ]
 
 
