@@ -197,6 +197,9 @@ def test_of_equally_captioned_clips_the_pool_takes_those_more_resets_agreed_on_f
     grown = CaptionLibrary.from_behaviours("walker", stand, model, text, BehaviourConfig(), also=[stand], kept=library)
     assert grown.resets().tolist() == [1, 1, 1, 2]
     assert grown.match(text.encode(["get up and stand"])[0]).clips.tolist() == [3, 0, 2]
+    regrown = CaptionLibrary.from_behaviours("walker", Behaviours(z[:0], stand.qpos[:0], states[:0]), model, text,
+                                             BehaviourConfig(), kept=grown)  # keeping all: the counts are kept too
+    assert regrown.resets().tolist() == [1, 1, 1, 2] and regrown.meta["kept"]["resets"] == [[3, 1], [1, 2]]
 
 
 def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_zs(tmp_path):

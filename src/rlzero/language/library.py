@@ -190,8 +190,10 @@ class CaptionLibrary:
             source_z = np.concatenate([kept.source_z, source_z])
             shown = np.concatenate([kept.shown, shown.astype(np.float32)])
             shown_states = np.concatenate([kept.shown_states, shown_states.astype(np.float32)])
+            counts = kept.resets()
+            cuts = np.flatnonzero(np.diff(counts)) + 1
             meta["kept"] = {"clips": len(given), "sha256": kept.meta.get("sha256"), "source": kept.meta["source"],
-                            "resets": kept.meta.get("resets", 1)}
+                            "resets": [[len(run), int(run[0])] for run in np.split(counts, cuts) if len(run)]}
         return cls._captioned(domain, "behaviours", clips, encoder, mean_b, source_z, meta, agree, given,
                               shown=shown, shown_states=shown_states)
 
@@ -246,12 +248,14 @@ class CaptionLibrary:
                    shown_states=t["shown_states"].astype(np.float32) if "shown_states" in t else None)
 
     def resets(self) -> np.ndarray:
-        """Per clip, how many rollouts its captions were agreed on: a kept library's clips count its resets."""
+        """Per clip, how many rollouts its captions were agreed on. The kept clips' counts are stored as runs
+        ([clips, resets], ...), or as one count for all of them."""
         kept = self.meta.get("kept", {})
-        n = kept.get("clips", 0)
-        out = np.full(len(self.clip_captions), self.meta.get("resets", 1), np.int64)
-        out[:n] = kept.get("resets", 1)
-        return out
+        runs = kept.get("resets", 1)
+        head = np.repeat([r for _, r in runs], [n for n, _ in runs]) if isinstance(runs, list) else \
+            np.full(kept.get("clips", 0), runs)
+        tail = np.full(len(self.clip_captions) - len(head), self.meta.get("resets", 1))
+        return np.concatenate([head, tail]).astype(np.int64)
 
     def match(self, prompt: np.ndarray) -> Match:
         """The clips whose best caption is closest to the unit prompt embedding ``prompt``. Of clips that score
