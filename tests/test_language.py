@@ -174,6 +174,7 @@ def test_a_kept_library_leads_the_new_one_recaptioned_and_its_rollouts_are_not_r
     assert len(grown.clip_captions) == 4 and grown.meta["kept"]["clips"] == 3
     np.testing.assert_array_equal(grown.mean_b[:3], library.mean_b)
     np.testing.assert_array_equal(grown.source_z[3], z[0])
+
     def texts(lib: CaptionLibrary, clip: int) -> list[str]:
         return [lib.captions[i] for i in lib.clip_captions[clip]]
 
