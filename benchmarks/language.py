@@ -11,7 +11,8 @@ walker and cheetah prompts, a decision set), ``heldout5`` (21), ``dev4`` and ``h
 each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and quadruped), ``dev6`` and
 ``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them, and
 ``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` and ``heldout10`` (15 walker
-prompts each, session 38, each written before any library ran on it).
+prompts each, session 38, each written before any library ran on it) and ``heldout11`` (15 stickman prompts,
+session 39, written before any library ran on it).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -54,7 +55,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -635,6 +636,22 @@ def prompts() -> list[Prompt]:
         P(w, "lie down flat", lying, "heldout10"),
         P(w, "put your feet far from each other", lambda x: x.feet_apart > 0.8, "heldout10"),
         P(w, "sink into a lunge", lunging, "heldout10"),
+        P(s, "plant your feet and stay upright", standing(s), "heldout11", "stand"),
+        P(s, "hold yourself erect on both legs", standing(s), "heldout11", "stand"),
+        P(s, "walk along at a normal pace", walking(s), "heldout11", "walk"),
+        P(s, "take some steps forward", walking(s), "heldout11", "walk"),
+        P(s, "retreat backwards", backwards(s), "heldout11"),
+        P(s, "lie face up and relax", on_back, "heldout11"),
+        P(s, "stretch out on your stomach", on_front, "heldout11"),
+        P(s, "lower yourself onto your knees", kneeling, "heldout11"),
+        P(s, "crouch and keep low", squatting, "heldout11"),
+        P(s, "hold completely still", still(s), "heldout11"),
+        P(s, "lunge and keep that pose", lunging, "heldout11"),
+        P(s, "hold both arms straight up", lambda x: x.hands_up >= 1.5, "heldout11"),
+        P(s, "sit on the ground with your legs out", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout11"),
+        P(s, "support yourself on your hands and toes", lambda x: x.front < -0.5 and x.trunk_down < 0.2
+          and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "heldout11"),
+        P(s, "balance on your hands upside down", lambda x: x.up < -0.5 and x.height > 0.3, "heldout11"),
     ]
 
 
