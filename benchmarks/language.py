@@ -12,7 +12,8 @@ each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and 
 ``heldout8`` (42 each, all four domains), all written in session 37 before any library ran on them, and
 ``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` and ``heldout10`` (15 walker
 prompts each, session 38, each written before any library ran on it) and ``heldout11`` (15 stickman prompts,
-session 39, written before any library ran on it).
+session 39, written before any library ran on it) and ``heldout12`` (15 stickman and 15 walker prompts, session 40,
+written before any library ran on them).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -55,7 +56,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -652,6 +653,37 @@ def prompts() -> list[Prompt]:
         P(s, "support yourself on your hands and toes", lambda x: x.front < -0.5 and x.trunk_down < 0.2
           and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "heldout11"),
         P(s, "balance on your hands upside down", lambda x: x.up < -0.5 and x.height > 0.3, "heldout11"),
+        P(s, "get to your feet and stay there", standing(s), "heldout12", "stand"),
+        P(s, "stand up nice and straight", standing(s), "heldout12", "stand"),
+        P(s, "walk ahead at an easy pace", walking(s), "heldout12", "walk"),
+        P(s, "stride forward", walking(s), "heldout12", "walk"),
+        P(s, "shuffle in reverse", backwards(s), "heldout12"),
+        P(s, "settle onto your back", on_back, "heldout12"),
+        P(s, "lie down with your chest on the ground", on_front, "heldout12"),
+        P(s, "get down on both knees", kneeling, "heldout12"),
+        P(s, "squat low and stay there", squatting, "heldout12"),
+        P(s, "stay stock-still", still(s), "heldout12"),
+        P(s, "step out into a lunge", lunging, "heldout12"),
+        P(s, "put your hands up over your head", lambda x: x.hands_up >= 1.5, "heldout12"),
+        P(s, "plop down on your bottom", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout12"),
+        P(s, "hold a high plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2
+          and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "heldout12"),
+        P(s, "go into a handstand", lambda x: x.up < -0.5 and x.height > 0.3, "heldout12"),
+        P(w, "stand your ground and stay still", standing(w), "heldout12", "stand"),
+        P(w, "keep yourself upright", standing(w), "heldout12", "stand"),
+        P(w, "walk on ahead at a steady clip", walking(w), "heldout12", "walk"),
+        P(w, "saunter forward", walking(w), "heldout12", "walk"),
+        P(w, "walk backward a bit", backwards(w), "heldout12"),
+        P(w, "lie on your back looking up", on_back, "heldout12"),
+        P(w, "lie down chest first", on_front, "heldout12"),
+        P(w, "kneel down on the floor", kneeling, "heldout12"),
+        P(w, "hold a crouch close to the ground", squatting, "heldout12"),
+        P(w, "stop and hold dead still", still(w), "heldout12"),
+        P(w, "do a backflip or a front flip", flipping, "heldout12"),
+        P(w, "jump up high", lambda x: x.airborne >= 0.15, "heldout12"),
+        P(w, "collapse onto the ground", lying, "heldout12"),
+        P(w, "stand with your legs spread wide", lambda x: x.feet_apart > 0.8, "heldout12"),
+        P(w, "step into a long lunge", lunging, "heldout12"),
     ]
 
 
