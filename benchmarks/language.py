@@ -13,7 +13,7 @@ each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and 
 ``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` and ``heldout10`` (15 walker
 prompts each, session 38, each written before any library ran on it) and ``heldout11`` (15 stickman prompts,
 session 39, written before any library ran on it) and ``heldout12`` (15 stickman and 15 walker prompts, session 40,
-written before any library ran on them).
+written before any library ran on them) and ``dev8`` (15 walker and 15 stickman prompts, session 40, a decision set).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -56,7 +56,7 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -684,6 +684,37 @@ def prompts() -> list[Prompt]:
         P(w, "collapse onto the ground", lying, "heldout12"),
         P(w, "stand with your legs spread wide", lambda x: x.feet_apart > 0.8, "heldout12"),
         P(w, "step into a long lunge", lunging, "heldout12"),
+        P(s, "come up to standing and stay", standing(s), "dev8", "stand"),
+        P(s, "remain tall on your legs", standing(s), "dev8", "stand"),
+        P(s, "pace forward", walking(s), "dev8", "walk"),
+        P(s, "move ahead on foot", walking(s), "dev8", "walk"),
+        P(s, "edge backwards", backwards(s), "dev8"),
+        P(s, "lie flat on your spine", on_back, "dev8"),
+        P(s, "lie belly-down on the floor", on_front, "dev8"),
+        P(s, "lower down to kneeling", kneeling, "dev8"),
+        P(s, "drop into a low squat", squatting, "dev8"),
+        P(s, "make no movement at all", still(s), "dev8"),
+        P(s, "take a big lunge step", lunging, "dev8"),
+        P(s, "stretch your arms toward the ceiling", lambda x: x.hands_up >= 1.5, "dev8"),
+        P(s, "sit down on your behind", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "dev8"),
+        P(s, "hold a straight-arm plank", lambda x: x.front < -0.5 and x.trunk_down < 0.2
+          and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "dev8"),
+        P(s, "flip onto your hands, feet in the air", lambda x: x.up < -0.5 and x.height > 0.3, "dev8"),
+        P(w, "come up to standing and stay", standing(w), "dev8", "stand"),
+        P(w, "remain tall on your legs", standing(w), "dev8", "stand"),
+        P(w, "pace forward", walking(w), "dev8", "walk"),
+        P(w, "move ahead on foot", walking(w), "dev8", "walk"),
+        P(w, "edge backwards", backwards(w), "dev8"),
+        P(w, "lie flat on your spine", on_back, "dev8"),
+        P(w, "lie belly-down on the floor", on_front, "dev8"),
+        P(w, "lower down to kneeling", kneeling, "dev8"),
+        P(w, "drop into a low squat", squatting, "dev8"),
+        P(w, "make no movement at all", still(w), "dev8"),
+        P(w, "turn over in a full flip", flipping, "dev8"),
+        P(w, "bound into the air", lambda x: x.airborne >= 0.15, "dev8"),
+        P(w, "go down to the ground and stay", lying, "dev8"),
+        P(w, "set your feet wide apart", lambda x: x.feet_apart > 0.8, "dev8"),
+        P(w, "take a big lunge step", lunging, "dev8"),
     ]
 
 
