@@ -752,7 +752,7 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
                           "seconds": round(seconds, 3),
                           "return": round(float(episode.returns.mean()), 1) if p.task else None,
                           "features": {k: round(v, 3) for k, v in vars(clip).items()},
-                          "nearest": info.get("nearest_captions", [[""]])[0][0]}
+                          "nearest": info.get("nearest_captions", [[""]])[0][0], "warning": info.get("warning")}
             if route == routes[0]:
                 steps = np.linspace(500, 1000, 8).round().astype(int)
                 strips.append(np.concatenate(list(render_physics(domain, episode.physics[0, steps])), axis=1))

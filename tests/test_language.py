@@ -77,6 +77,22 @@ def test_every_label_a_rule_gives_has_phrasings():
             assert len(describe.captions(domain, c)) == len(set(describe.captions(domain, c)))
 
 
+def _random_clip(rng: np.random.Generator) -> Clip:
+    c = Clip(**{k: float(rng.uniform(-1.5, 3.5)) for k in Clip.__dataclass_fields__})
+    still = rng.random() < 0.5  # half the clips barely move, so "still" is drawn too
+    return replace(c, speed=float(rng.uniform(-0.05, 0.05) if still else rng.uniform(-8, 8)),
+                   turns=float(rng.uniform(-0.5, 0.5) if still else rng.uniform(-2, 2)),
+                   activity=float(rng.uniform(0, 6)))
+
+
+def test_a_domains_vocabulary_is_exactly_the_labels_its_rules_give():
+    rng = np.random.default_rng(1)
+    for domain in ("walker", "stickman", "cheetah", "quadruped"):
+        given = {label for _ in range(3000) for label in describe.labels(domain, _random_clip(rng))}
+        assert given == set(describe.vocabulary(domain)), domain
+    assert "arms_up" not in describe.vocabulary("walker") and "flip_forward" not in describe.vocabulary("quadruped")
+
+
 @pytest.fixture(scope="module")
 def text() -> TextEncoder:
     return TextEncoder()
@@ -146,6 +162,21 @@ def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
     loaded = CaptionLibrary.load(tmp_path / "lib", expected_domain="walker")
     assert loaded.captions == library.captions and loaded.clip_labels == library.clip_labels
     np.testing.assert_allclose(loaded.mean_b, library.mean_b)
+
+
+def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):
+    library, _, _ = _library(text)  # two clips stand, one lies on its back: nothing walks
+    absent = library.absent_phrases()
+    assert "walking backwards" in absent and "stand up" not in absent and "lying on its back" not in absent
+    embedded = text.encode(absent)
+    backwards = library.match(text.encode(["walk backwards"])[0], embedded)
+    assert backwards.missing[0] == "walking backwards" and len(backwards.clips) >= 1
+    assert "no clip" in backwards.warning() and "walking backwards" in backwards.warning()
+    standing = library.match(text.encode(["get up and stand"])[0], embedded)
+    assert standing.missing is None and standing.warning() is None
+    # a prompt outside the whole vocabulary keeps the plain warning, not a guess at a missing behaviour
+    far = library.match(text.encode(["compose a sonnet about tax law"])[0], embedded)
+    assert far.missing is None and "far from every caption" in far.warning()
 
 
 def test_a_behaviour_keeps_only_the_captions_every_reset_earns(text):
@@ -270,6 +301,15 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
     assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]
     assert summary["return"] > 0 and summary["distinct_states"] > 1
+
+
+def test_the_committed_walker_says_it_cannot_run_and_walks_instead():
+    from rlzero.pipeline import RLZero
+
+    rz = RLZero.load("walker")
+    result = rz.from_prompt("run as fast as you can", with_frames=False)
+    assert "no clip" in result.prompt["warning"] and "run" in result.prompt["warning"]
+    assert result.z.shape == (rz.model.cfg.z_dim,)
 
 
 def test_a_prompt_is_imagined_through_the_text_bridge_on_the_committed_walker():

@@ -102,6 +102,7 @@ class RLZero:
         self.domain = model.domain
         self._imaginer: Imaginer | None = None
         self._libraries: dict[str, CaptionLibrary] = {}
+        self._absent: dict[str, np.ndarray] = {}  # per library kind, its absent phrasings embedded
         self._text = TextEncoder()  # weights load on the first prompt
         self._mapper: LatentMapper | None = None
         self._bridge: LatentMapper | None = None
@@ -325,10 +326,21 @@ class RLZero:
     def embed_prompt(self, prompt: str) -> np.ndarray:
         if not isinstance(prompt, str) or not prompt.strip():
             raise ValueError("the prompt is empty; say what the agent should do, e.g. \"stand up\"")
+        return self._embed([prompt.strip()])[0]
+
+    def _embed(self, texts: list[str]) -> np.ndarray:
         try:
-            return self._text.encode([prompt.strip()])[0]
+            return self._text.encode(texts)
         except EncoderError as exc:
             raise ArtefactError(str(exc)) from exc
+
+    def absent_embeddings(self, kind: str) -> np.ndarray:
+        """The embedded phrasings of what the ``kind`` library holds no clip of, computed once: a prompt nearer
+        one of them than every caption is warned that the library cannot do it."""
+        if kind not in self._absent:
+            phrases = self.library(kind).absent_phrases()
+            self._absent[kind] = self._embed(phrases) if phrases else np.zeros((0, 0), np.float32)
+        return self._absent[kind]
 
     def mapper(self) -> LatentMapper:
         """The caption -> z mapper beside the caption libraries (imagination-free RLZero), loaded on first use."""
@@ -399,7 +411,7 @@ class RLZero:
         embedding = self.embed_prompt(prompt)
         kind = "grounding" if route == "captions" else "behaviours"
         library = self.library(kind)
-        found = library.match(embedding)
+        found = library.match(embedding, self.absent_embeddings(kind))
         timings = {"match_s": time.perf_counter() - start}
         if kind == "grounding":
             if not isinstance(self.projector, StateIndex):

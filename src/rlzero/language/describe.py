@@ -181,6 +181,25 @@ TRAVELS = frozenset({"slow_forward", "slow_backward", "walk_forward", "walk_back
                      "crawl_forward", "crawl_backward", "hopping", "flip_forward", "flip_backward", "rolling"})
 
 
+_BIPED_POSTURES = ("standing", "one_leg", "crouching", "bent_over", "kneeling", "sitting", "lying_back", "lying_front",
+                   "lying", "upside_down")
+_POSTURES = {"walker": _BIPED_POSTURES, "stickman": _BIPED_POSTURES + ("plank",),
+             "cheetah": ("on_back_upside_down", "rearing", "nose_down", "standing", "lying"),
+             "quadruped": ("on_back_upside_down", "lying_side", "lying", "two_legs", "three_legs", "standing",
+                           "crouching")}
+_FLIPS = ("flip_forward", "flip_backward", "rolling")
+
+
+def vocabulary(domain: str) -> tuple[str, ...]:
+    """Every label the rules above can give a clip of ``domain`` (a walker has no hands to raise, a quadruped
+    does not pitch over): what a prompt can find in that domain at best."""
+    body = BODIES[domain]
+    motions = [m for m in PHRASES if m in TRAVELS or m in ("still", "fidget")]
+    extras = (("arms_up", "arm_up", "hands_on_ground") if body.hands else ()) + \
+        (("lunge", "legs_apart", "leg_up") if domain in ("walker", "stickman") else ()) + ("airborne",)
+    return _POSTURES[domain] + tuple(m for m in motions if body.planar or m not in _FLIPS) + extras
+
+
 def captions(domain: str, c: Clip) -> list[str]:
     """Every phrasing of every label, and posture-motion sentences, for one clip. A travelling clip's posture
     is named only beside its motion ("standing upright, walking forwards"): alone, "stand up" would tie a

@@ -82,15 +82,20 @@ class Match:
     clips: np.ndarray
     scores: np.ndarray  # per clip in ``clips``
     nearest: list[tuple[str, float]]  # the best captions and their cosines
+    missing: tuple[str, float] | None = None  # a phrasing no clip earned, nearer the prompt than every caption
 
     @property
     def best(self) -> float:
         return float(self.scores.max())
 
     def warning(self) -> str | None:
+        near = "; ".join(f"\"{c}\" ({s:.2f})" for c, s in self.nearest[:3])
+        if self.missing is not None:
+            phrase, cos = self.missing
+            return (f"the prompt is nearest \"{phrase}\" ({cos:.2f}), which no clip of this domain's library was "
+                    f"seen doing; the behaviour follows the nearest captions it holds: {near}")
         if self.best >= UNKNOWN_PROMPT:
             return None
-        near = "; ".join(f"\"{c}\" ({s:.2f})" for c, s in self.nearest[:3])
         return (f"the prompt is far from every caption of this domain's clips (best cosine {self.best:.2f} < "
                 f"{UNKNOWN_PROMPT}); the behaviour follows the nearest ones: {near}")
 
@@ -257,16 +262,32 @@ class CaptionLibrary:
         tail = np.full(len(self.clip_captions) - len(head), self.meta.get("resets", 1))
         return np.concatenate([head, tail]).astype(np.int64)
 
-    def match(self, prompt: np.ndarray) -> Match:
+    def absent_phrases(self) -> list[str]:
+        """The phrasings of every label the domain's vocabulary has and no clip here earned: what a prompt can
+        ask for that this library cannot replay (no walker clip runs)."""
+        held = {label for labels in self.clip_labels for label in labels}
+        noun = describe.NOUNS[self.domain]
+        return [p.format(body=noun) for label in describe.vocabulary(self.domain) if label not in held
+                for p in describe.PHRASES[label]]
+
+    def match(self, prompt: np.ndarray, absent: np.ndarray | None = None) -> Match:
         """The clips whose best caption is closest to the unit prompt embedding ``prompt``. Of clips that score
         alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
-        captioned clips should hold the ones seen to do it from more starts."""
-        cos = self.embeddings @ np.asarray(prompt, np.float32)
+        captioned clips should hold the ones seen to do it from more starts. ``absent``: the embeddings of
+        :meth:`absent_phrases`; where one is nearer the prompt than every caption (and near enough to be what it
+        asks for), the match says so."""
+        prompt = np.asarray(prompt, np.float32)
+        cos = self.embeddings @ prompt
         scores = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
         order = np.lexsort((np.arange(len(scores)), -self.resets(), -scores))[:MAX_CLIPS]
         chosen = order[scores[order] >= scores[order[0]] - MARGIN]
         best = np.argsort(-cos, kind="stable")[:5]
-        return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best])
+        missing = None
+        if absent is not None and len(absent):
+            far = absent @ prompt
+            if far.max() > max(scores[chosen].max(), UNKNOWN_PROMPT):
+                missing = (self.absent_phrases()[int(np.argmax(far))], float(far.max()))
+        return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best], missing)
 
     def typical(self, clips: np.ndarray) -> int:
         """The clip of ``clips`` whose behaviour is most like theirs together: the highest cosine between its
