@@ -13,7 +13,9 @@ each), ``dev5`` (42, all four domains), ``heldout7`` (27, stickman, cheetah and 
 ``dev7`` (15 walker and 15 stickman prompts, session 38, a decision set) and ``heldout9`` and ``heldout10`` (15 walker
 prompts each, session 38, each written before any library ran on it) and ``heldout11`` (15 stickman prompts,
 session 39, written before any library ran on it) and ``heldout12`` (15 stickman and 15 walker prompts, session 40,
-written before any library ran on them) and ``dev8`` (15 walker and 15 stickman prompts, session 40, a decision set).
+written before any library ran on them) and ``dev8`` (15 walker and 15 stickman prompts, session 40, a decision
+set) and ``heldout13`` (15 walker and 15 stickman prompts, session 40, their checks in another order than the
+earlier sets', so that the random bar draws other z's for each check).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -56,7 +58,8 @@ from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8")
+          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
+          "heldout13")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -715,6 +718,37 @@ def prompts() -> list[Prompt]:
         P(w, "go down to the ground and stay", lying, "dev8"),
         P(w, "set your feet wide apart", lambda x: x.feet_apart > 0.8, "dev8"),
         P(w, "take a big lunge step", lunging, "dev8"),
+        P(w, "drop flat onto your face", on_front, "heldout13"),
+        P(w, "put yourself upright and don't sway", standing(w), "heldout13", "stand"),
+        P(w, "spin head over heels", flipping, "heldout13"),
+        P(w, "march along at a walking pace", walking(w), "heldout13", "walk"),
+        P(w, "settle down low on bent legs", squatting, "heldout13"),
+        P(w, "leap upward", lambda x: x.airborne >= 0.15, "heldout13"),
+        P(w, "kneel with your shins on the floor", kneeling, "heldout13"),
+        P(w, "stretch out on your back", on_back, "heldout13"),
+        P(w, "be as still as a statue", still(w), "heldout13"),
+        P(w, "reverse away from here", backwards(w), "heldout13"),
+        P(w, "straddle wide with your feet", lambda x: x.feet_apart > 0.8, "heldout13"),
+        P(w, "walk at a relaxed pace", walking(w), "heldout13", "walk"),
+        P(w, "lower into a deep lunge", lunging, "heldout13"),
+        P(w, "end up lying on the floor", lying, "heldout13"),
+        P(w, "rise and stand firm", standing(w), "heldout13", "stand"),
+        P(s, "lie chest down and stay", on_front, "heldout13"),
+        P(s, "straighten up and stand firm", standing(s), "heldout13", "stand"),
+        P(s, "sit with your bottom on the floor", lambda x: x.trunk_down > 0.5 and x.up > 0.5, "heldout13"),
+        P(s, "walk at a relaxed pace", walking(s), "heldout13", "walk"),
+        P(s, "settle down low on bent legs", squatting, "heldout13"),
+        P(s, "raise both hands high above you", lambda x: x.hands_up >= 1.5, "heldout13"),
+        P(s, "kneel with your shins on the floor", kneeling, "heldout13"),
+        P(s, "stretch out on your back", on_back, "heldout13"),
+        P(s, "be as still as a statue", still(s), "heldout13"),
+        P(s, "reverse away from here", backwards(s), "heldout13"),
+        P(s, "stand on your hands with your legs up", lambda x: x.up < -0.5 and x.height > 0.3, "heldout13"),
+        P(s, "march along at a walking pace", walking(s), "heldout13", "walk"),
+        P(s, "lower into a deep lunge", lunging, "heldout13"),
+        P(s, "get into a push-up hold", lambda x: x.front < -0.5 and x.trunk_down < 0.2
+          and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "heldout13"),
+        P(s, "rise and stand firm", standing(s), "heldout13", "stand"),
     ]
 
 
