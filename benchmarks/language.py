@@ -26,8 +26,8 @@ replayed), ``captions`` (the nearest captioned grounding clips, imitated in clos
 ``mapper`` (prompt embedding -> z, imagination-free), ``imagine`` (the paper's chain: the prompt through
 the text bridge to the video model, its imagined clip projected and imitated; walker and stickman, the
 domains with a bridge; ``imagine-kernel`` imitates the clip with the kernel) and ``random`` (the bar: the
-success rate of ``--random-draws`` random z's per prompt, each from its own seeded reset; one draw made the
-bar a coin toss per prompt).
+success rate of ``--random-draws`` random z's per prompt, seeded from the prompt's words, so that sets asking the
+same checks in the same order draw other z's; one draw made the bar a coin toss per prompt).
 
 Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
 kneeling, "Dance" as lively joints while upright; they count, but read their strips.
@@ -41,6 +41,7 @@ import argparse
 import json
 import sys
 import time
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -759,6 +760,12 @@ def check_heldout_wording(rz: RLZero, items: list[Prompt]) -> None:
             raise SystemExit(f"held-out prompt {p.text!r} appears word for word in a {p.domain} caption")
 
 
+def prompt_seed(seed: int, p: Prompt) -> int:
+    """The random bar's seed for a prompt, from its words. Until session 40 it was ``seed`` plus the prompt's
+    place, so sets with the same checks in the same order drew the same z's and repeated one measurement."""
+    return seed * 1_000_003 + zlib.crc32(f"{p.domain}:{p.text}".encode())
+
+
 def policy_for(rz: RLZero, p: Prompt, route: str, seed: int, draws: int) -> tuple[np.ndarray, dict, float]:
     """The z's a route gives the prompt: one, or ``draws`` of them for the random bar."""
     start = time.perf_counter()
@@ -775,10 +782,10 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
     rz = RLZero.load(domain)
     check_heldout_wording(rz, items)
     rows, strips = [], []
-    for i, p in enumerate(items):
+    for p in items:
         row = {"prompt": p.text, "split": p.split}
         for route in routes:
-            z, info, seconds = policy_for(rz, p, route, seed + i, draws)
+            z, info, seconds = policy_for(rz, p, route, prompt_seed(seed, p), draws)
             episode = rollout(domain, lambda s, z=z: rz.model.act(s, z), task=p.task, episodes=len(z), seed=seed)
             clips = [clip_of_physics(domain, physics[500:]) for physics in episode.physics]
             clip = clips[0]
