@@ -303,7 +303,7 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     assert summary["return"] > 0 and summary["distinct_states"] > 1
 
 
-def test_the_committed_walker_says_it_cannot_run_and_walks_instead():
+def test_the_committed_walker_warns_that_it_cannot_run_and_still_answers():
     from rlzero.pipeline import RLZero
 
     rz = RLZero.load("walker")
