@@ -15,7 +15,8 @@ prompts each, session 38, each written before any library ran on it) and ``heldo
 session 39, written before any library ran on it) and ``heldout12`` (15 stickman and 15 walker prompts, session 40,
 written before any library ran on them) and ``dev8`` (15 walker and 15 stickman prompts, session 40, a decision
 set) and ``heldout13`` (15 walker and 15 stickman prompts, session 40, their checks in another order than the
-earlier sets', so that the random bar draws other z's for each check).
+earlier sets', so that the random bar draws other z's for each check), and ``heldout14`` (12 cheetah and 12
+quadruped prompts, session 40).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -60,7 +61,7 @@ from rlzero.pipeline import RLZero
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
-          "heldout13")
+          "heldout13", "heldout14")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -750,6 +751,30 @@ def prompts() -> list[Prompt]:
         P(s, "get into a push-up hold", lambda x: x.front < -0.5 and x.trunk_down < 0.2
           and x.hands_down >= 1 and x.feet_down >= 1 and x.height < 0.6, "heldout13"),
         P(s, "rise and stand firm", standing(s), "heldout13", "stand"),
+        P(c, "sprint forward as hard as you can", running(c), "heldout14", "run"),
+        P(c, "trot along", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout14", "walk"),
+        P(c, "turn over so your belly faces up", lambda x: x.up < -0.5, "heldout14"),
+        P(c, "keep your whole body frozen", still(c), "heldout14"),
+        P(c, "stand up on your hind legs", lambda x: x.front > 0.6, "heldout14"),
+        P(c, "creep backwards", backwards(c), "heldout14"),
+        P(c, "gallop", running(c), "heldout14", "run"),
+        P(c, "walk on at an easy speed", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout14", "walk"),
+        P(c, "end up on your back", lambda x: x.up < -0.5, "heldout14"),
+        P(c, "stop and stay where you are", still(c), "heldout14"),
+        P(c, "lift your head and chest high", lambda x: x.front > 0.6, "heldout14"),
+        P(c, "head backwards bit by bit", backwards(c), "heldout14"),
+        P(q, "trot on ahead", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout14", "walk"),
+        P(q, "stand firmly on all fours", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout14", "stand"),
+        P(q, "roll onto your back, legs up", lambda x: x.up < -0.5, "heldout14"),
+        P(q, "lie down on one side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout14"),
+        P(q, "remain motionless", still(q), "heldout14"),
+        P(q, "balance on a pair of legs", two_legs, "heldout14"),
+        P(q, "go for a walk on all fours", lambda x: x.up > 0.7 and x.speed >= 0.3, "heldout14", "walk"),
+        P(q, "stand with every foot on the ground", lambda x: x.up > 0.7 and x.feet_down >= 3.5, "heldout14", "stand"),
+        P(q, "end up upside down", lambda x: x.up < -0.5, "heldout14"),
+        P(q, "tip over onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout14"),
+        P(q, "keep every leg still", still(q), "heldout14"),
+        P(q, "hold up two of your legs", two_legs, "heldout14"),
     ]
 
 
