@@ -16,7 +16,8 @@ session 39, written before any library ran on it) and ``heldout12`` (15 stickman
 written before any library ran on them) and ``dev8`` (15 walker and 15 stickman prompts, session 40, a decision
 set) and ``heldout13`` (15 walker and 15 stickman prompts, session 40, their checks in another order than the
 earlier sets', so that the random bar draws other z's for each check), and ``heldout14`` (12 cheetah and 12
-quadruped prompts, session 40).
+quadruped prompts, session 40) and ``dev9`` and ``heldout15`` (12 cheetah prompts each, session 40, a decision set
+and its held-out set).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -61,7 +62,7 @@ from rlzero.pipeline import RLZero
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
-          "heldout13", "heldout14")
+          "heldout13", "heldout14", "dev9", "heldout15")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -775,6 +776,30 @@ def prompts() -> list[Prompt]:
         P(q, "tip over onto your side", lambda x: abs(x.up) < 0.5 and x.trunk_down > 0.5, "heldout14"),
         P(q, "keep every leg still", still(q), "heldout14"),
         P(q, "hold up two of your legs", two_legs, "heldout14"),
+        P(c, "run flat out", running(c), "dev9", "run"),
+        P(c, "bound forward at full speed", running(c), "dev9", "run"),
+        P(c, "saunter ahead", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev9", "walk"),
+        P(c, "pad ahead at a walk", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "dev9", "walk"),
+        P(c, "lie on your back with your paws up", lambda x: x.up < -0.5, "dev9"),
+        P(c, "flip over and stay belly up", lambda x: x.up < -0.5, "dev9"),
+        P(c, "be totally still", still(c), "dev9"),
+        P(c, "rise up on your back legs", lambda x: x.front > 0.6, "dev9"),
+        P(c, "go backward one step at a time", backwards(c), "dev9"),
+        P(c, "slowly back away", backwards(c), "dev9"),
+        P(c, "put your nose to the ground", lambda x: x.front < -0.6, "dev9"),
+        P(c, "turn a somersault in the air", flipping, "dev9"),
+        P(c, "race forward", running(c), "heldout15", "run"),
+        P(c, "charge ahead as fast as you can", running(c), "heldout15", "run"),
+        P(c, "mosey along forward", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout15", "walk"),
+        P(c, "go ahead at walking speed", lambda x: x.up > 0.8 and 0.5 <= x.speed < 5, "heldout15", "walk"),
+        P(c, "roll onto your back and stay there", lambda x: x.up < -0.5, "heldout15"),
+        P(c, "lie belly up", lambda x: x.up < -0.5, "heldout15"),
+        P(c, "hold still and do not move", still(c), "heldout15"),
+        P(c, "rear onto your hind legs", lambda x: x.front > 0.6, "heldout15"),
+        P(c, "back off slowly", backwards(c), "heldout15"),
+        P(c, "step in reverse", backwards(c), "heldout15"),
+        P(c, "tip forward onto your front legs", lambda x: x.front < -0.6, "heldout15"),
+        P(c, "flip head over tail", flipping, "heldout15"),
     ]
 
 
