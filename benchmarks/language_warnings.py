@@ -39,11 +39,12 @@ def outcomes(files: list[str], domain: str) -> dict[tuple[str, str], list[float]
 
 def evaluate(domain: str, files: list[str]) -> dict:
     rz = RLZero.load(domain)
+    library, absent = rz.library("behaviours"), rz.absent_phrases("behaviours")
     rows = []
     for (split, prompt), success in sorted(outcomes(files, domain).items()):
-        warning = rz.from_prompt(prompt, with_frames=False).prompt["warning"]
+        missing = library.match(rz.embed_prompt(prompt), absent).missing
         rows.append({"split": split, "prompt": prompt, "success": float(np.mean(success)), "runs": len(success),
-                     "missing": warning is not None and "no clip" in warning})
+                     "missing": missing is not None})
     summary = {}
     for warned in (True, False):
         part = [r["success"] for r in rows if r["missing"] == warned]

@@ -168,7 +168,7 @@ def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):
     library, _, _ = _library(text)  # two clips stand, one lies on its back: nothing walks
     absent = library.absent_phrases()
     assert "walking backwards" in absent and "stand up" not in absent and "lying on its back" not in absent
-    embedded = text.encode(absent)
+    embedded = (absent, text.encode(absent))
     backwards = library.match(text.encode(["walk backwards"])[0], embedded)
     assert backwards.missing[0] == "walking backwards" and len(backwards.clips) >= 1
     assert "no clip" in backwards.warning() and "walking backwards" in backwards.warning()

@@ -102,7 +102,7 @@ class RLZero:
         self.domain = model.domain
         self._imaginer: Imaginer | None = None
         self._libraries: dict[str, CaptionLibrary] = {}
-        self._absent: dict[str, np.ndarray] = {}  # per library kind, its absent phrasings embedded
+        self._absent: dict[str, tuple[list[str], np.ndarray]] = {}  # per library kind, its absent phrasings
         self._text = TextEncoder()  # weights load on the first prompt
         self._mapper: LatentMapper | None = None
         self._bridge: LatentMapper | None = None
@@ -334,12 +334,12 @@ class RLZero:
         except EncoderError as exc:
             raise ArtefactError(str(exc)) from exc
 
-    def absent_embeddings(self, kind: str) -> np.ndarray:
-        """The embedded phrasings of what the ``kind`` library holds no clip of, computed once: a prompt nearer
-        one of them than every caption is warned that the library cannot do it."""
+    def absent_phrases(self, kind: str) -> tuple[list[str], np.ndarray]:
+        """The phrasings of what the ``kind`` library holds no clip of, with their embeddings, computed once: a
+        prompt nearer one of them than every caption is warned that the library cannot do it."""
         if kind not in self._absent:
             phrases = self.library(kind).absent_phrases()
-            self._absent[kind] = self._embed(phrases) if phrases else np.zeros((0, 0), np.float32)
+            self._absent[kind] = (phrases, self._embed(phrases) if phrases else np.zeros((0, 0), np.float32))
         return self._absent[kind]
 
     def mapper(self) -> LatentMapper:
@@ -411,7 +411,7 @@ class RLZero:
         embedding = self.embed_prompt(prompt)
         kind = "grounding" if route == "captions" else "behaviours"
         library = self.library(kind)
-        found = library.match(embedding, self.absent_embeddings(kind))
+        found = library.match(embedding, self.absent_phrases(kind))
         timings = {"match_s": time.perf_counter() - start}
         if kind == "grounding":
             if not isinstance(self.projector, StateIndex):

@@ -270,11 +270,11 @@ class CaptionLibrary:
         return [p.format(body=noun) for label in describe.vocabulary(self.domain) if label not in held
                 for p in describe.PHRASES[label]]
 
-    def match(self, prompt: np.ndarray, absent: np.ndarray | None = None) -> Match:
+    def match(self, prompt: np.ndarray, absent: tuple[list[str], np.ndarray] | None = None) -> Match:
         """The clips whose best caption is closest to the unit prompt embedding ``prompt``. Of clips that score
         alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
-        captioned clips should hold the ones seen to do it from more starts. ``absent``: the embeddings of
-        :meth:`absent_phrases`; where one is nearer the prompt than every caption (and near enough to be what it
+        captioned clips should hold the ones seen to do it from more starts. ``absent``: :meth:`absent_phrases`
+        and their embeddings; where one is nearer the prompt than every caption (and near enough to be what it
         asks for), the match says so."""
         prompt = np.asarray(prompt, np.float32)
         cos = self.embeddings @ prompt
@@ -283,10 +283,11 @@ class CaptionLibrary:
         chosen = order[scores[order] >= scores[order[0]] - MARGIN]
         best = np.argsort(-cos, kind="stable")[:5]
         missing = None
-        if absent is not None and len(absent):
-            far = absent @ prompt
+        if absent is not None and absent[0]:
+            phrases, embedded = absent
+            far = embedded @ prompt
             if far.max() > max(scores[chosen].max(), UNKNOWN_PROMPT):
-                missing = (self.absent_phrases()[int(np.argmax(far))], float(far.max()))
+                missing = (phrases[int(np.argmax(far))], float(far.max()))
         return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best], missing)
 
     def typical(self, clips: np.ndarray) -> int:
