@@ -17,7 +17,8 @@ written before any library ran on them) and ``dev8`` (15 walker and 15 stickman 
 set) and ``heldout13`` (15 walker and 15 stickman prompts, session 40, their checks in another order than the
 earlier sets', so that the random bar draws other z's for each check), and ``heldout14`` (12 cheetah and 12
 quadruped prompts, session 40) and ``dev9`` and ``heldout15`` (12 cheetah prompts each, session 40, a decision set
-and its held-out set).
+and its held-out set) and ``dev10`` and ``heldout16`` (15 walker and 15 stickman prompts each, session 41, a decision
+set and its held-out set, the checks of ``heldout12`` in its order).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -62,7 +63,7 @@ from rlzero.pipeline import RLZero
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
-          "heldout13", "heldout14", "dev9", "heldout15")
+          "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -849,6 +850,66 @@ def prompts() -> list[Prompt]:
         P(c, "step in reverse", backwards(c), "heldout15"),
         P(c, "tip forward onto your front legs", nose_down, "heldout15"),
         P(c, "flip head over tail", flipping, "heldout15"),
+        P(s, "rise to a full standing position", standing(s), "dev10", "stand"),
+        P(s, "pull yourself up to standing", standing(s), "dev10", "stand"),
+        P(s, "go forward at walking speed", walking(s), "dev10", "walk"),
+        P(s, "set off walking forwards", walking(s), "dev10", "walk"),
+        P(s, "move in the backward direction", backwards(s), "dev10"),
+        P(s, "recline flat on your back", on_back, "dev10"),
+        P(s, "lie on the floor face-down", on_front, "dev10"),
+        P(s, "drop to your knees", kneeling, "dev10"),
+        P(s, "sink down into a squat", squatting, "dev10"),
+        P(s, "keep perfectly motionless", still(s), "dev10"),
+        P(s, "hold a forward lunge", lunging, "dev10"),
+        P(s, "reach both arms to the sky", arms_up, "dev10"),
+        P(s, "sit on the floor with your legs in front", sitting, "dev10"),
+        P(s, "get into a plank on your hands", planking, "dev10"),
+        P(s, "put your weight on your hands with your legs up", handstand, "dev10"),
+        P(w, "stand upright and steady", standing(w), "dev10", "stand"),
+        P(w, "get up onto your feet", standing(w), "dev10", "stand"),
+        P(w, "walk forward normally", walking(w), "dev10", "walk"),
+        P(w, "stroll ahead", walking(w), "dev10", "walk"),
+        P(w, "retrace your steps backwards", backwards(w), "dev10"),
+        P(w, "lie down facing upward", on_back, "dev10"),
+        P(w, "lie face-down flat", on_front, "dev10"),
+        P(w, "go down on one knee", kneeling, "dev10"),
+        P(w, "bend down into a crouch", squatting, "dev10"),
+        P(w, "remain frozen in place", still(w), "dev10"),
+        P(w, "spin over in a complete somersault", flipping, "dev10"),
+        P(w, "spring up off the floor", jumping, "dev10"),
+        P(w, "flop onto the ground and stay there", lying, "dev10"),
+        P(w, "spread your feet far apart", legs_wide, "dev10"),
+        P(w, "go into a deep forward lunge", lunging, "dev10"),
+        P(s, "straighten your body and stand", standing(s), "heldout16", "stand"),
+        P(s, "be on your feet and upright", standing(s), "heldout16", "stand"),
+        P(s, "walk steadily forward", walking(s), "heldout16", "walk"),
+        P(s, "take a walk forwards", walking(s), "heldout16", "walk"),
+        P(s, "step back several paces", backwards(s), "heldout16"),
+        P(s, "lie on your back and rest", on_back, "heldout16"),
+        P(s, "rest on your belly", on_front, "heldout16"),
+        P(s, "kneel down and stay", kneeling, "heldout16"),
+        P(s, "hold a deep squat", squatting, "heldout16"),
+        P(s, "stay as still as a statue", still(s), "heldout16"),
+        P(s, "freeze in a lunge", lunging, "heldout16"),
+        P(s, "raise both hands high", arms_up, "heldout16"),
+        P(s, "sit down and rest on your backside", sitting, "heldout16"),
+        P(s, "hold your body straight on hands and toes", planking, "heldout16"),
+        P(s, "invert onto your hands", handstand, "heldout16"),
+        P(w, "stand tall and hold it", standing(w), "heldout16", "stand"),
+        P(w, "get upright and stay put", standing(w), "heldout16", "stand"),
+        P(w, "walk at a comfortable pace", walking(w), "heldout16", "walk"),
+        P(w, "make your way forward at a walk", walking(w), "heldout16", "walk"),
+        P(w, "move slowly in reverse", backwards(w), "heldout16"),
+        P(w, "lie supine", on_back, "heldout16"),
+        P(w, "lie on your front and rest", on_front, "heldout16"),
+        P(w, "come down onto your knees", kneeling, "heldout16"),
+        P(w, "squat and hold", squatting, "heldout16"),
+        P(w, "be entirely still", still(w), "heldout16"),
+        P(w, "tumble over in a flip", flipping, "heldout16"),
+        P(w, "hop high into the air", jumping, "heldout16"),
+        P(w, "end up lying down", lying, "heldout16"),
+        P(w, "stand with feet wide apart", legs_wide, "heldout16"),
+        P(w, "lunge deeply and hold", lunging, "heldout16"),
     ]
 
 
