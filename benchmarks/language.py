@@ -18,7 +18,8 @@ set) and ``heldout13`` (15 walker and 15 stickman prompts, session 40, their che
 earlier sets', so that the random bar draws other z's for each check), and ``heldout14`` (12 cheetah and 12
 quadruped prompts, session 40) and ``dev9`` and ``heldout15`` (12 cheetah prompts each, session 40, a decision set
 and its held-out set) and ``dev10`` and ``heldout16`` (15 walker and 15 stickman prompts each, session 41, a decision
-set and its held-out set, the checks of ``heldout12`` in its order).
+set and its held-out set, the checks of ``heldout12`` in its order) and ``dev11`` (the same mix, session 41, a decision
+set).
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -63,7 +64,7 @@ from rlzero.pipeline import RLZero
 RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
-          "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16")
+          "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -910,6 +911,36 @@ def prompts() -> list[Prompt]:
         P(w, "end up lying down", lying, "heldout16"),
         P(w, "stand with feet wide apart", legs_wide, "heldout16"),
         P(w, "lunge deeply and hold", lunging, "heldout16"),
+        P(s, "come to a standstill on your feet", standing(s), "dev11", "stand"),
+        P(s, "keep an upright posture on two feet", standing(s), "dev11", "stand"),
+        P(s, "proceed forward at a walk", walking(s), "dev11", "walk"),
+        P(s, "keep walking in a straight line ahead", walking(s), "dev11", "walk"),
+        P(s, "go backward slowly", backwards(s), "dev11"),
+        P(s, "lie back and look at the sky", on_back, "dev11"),
+        P(s, "get down flat on your front", on_front, "dev11"),
+        P(s, "settle down onto your knees", kneeling, "dev11"),
+        P(s, "crouch down and hold it", squatting, "dev11"),
+        P(s, "stay totally frozen", still(s), "dev11"),
+        P(s, "drop into a lunge position", lunging, "dev11"),
+        P(s, "throw your arms up", arms_up, "dev11"),
+        P(s, "have a seat on the ground", sitting, "dev11"),
+        P(s, "brace in a plank with straight arms", planking, "dev11"),
+        P(s, "flip up onto your hands", handstand, "dev11"),
+        P(w, "stand and stay balanced", standing(w), "dev11", "stand"),
+        P(w, "rise up and remain standing", standing(w), "dev11", "stand"),
+        P(w, "wander forward on foot", walking(w), "dev11", "walk"),
+        P(w, "walk forwards at an even pace", walking(w), "dev11", "walk"),
+        P(w, "move backward step by step", backwards(w), "dev11"),
+        P(w, "lie flat, face to the sky", on_back, "dev11"),
+        P(w, "lie down on your belly", on_front, "dev11"),
+        P(w, "get onto your knees", kneeling, "dev11"),
+        P(w, "lower into a squat and stay", squatting, "dev11"),
+        P(w, "stay put without moving", still(w), "dev11"),
+        P(w, "whip around in a flip", flipping, "dev11"),
+        P(w, "launch yourself upward", jumping, "dev11"),
+        P(w, "go down flat on the ground", lying, "dev11"),
+        P(w, "take a wide straddle stance", legs_wide, "dev11"),
+        P(w, "lunge and stay low", lunging, "dev11"),
     ]
 
 
