@@ -23,6 +23,7 @@ from rlzero.language.behaviours import BehaviourConfig, Behaviours, roll_out_beh
 from rlzero.language.build import BEHAVIOURS, behaviour_z
 from rlzero.language.features import Clip, frames
 from rlzero.language.library import CaptionLibrary, LanguageError
+from rlzero.language.sides import named
 
 # walker qpos: rootz, rootx, rooty, then six joints; rootz 0 is the torso at its built height of 1.3 m
 STANDING = np.zeros(9)
@@ -162,6 +163,30 @@ def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
     loaded = CaptionLibrary.load(tmp_path / "lib", expected_domain="walker")
     assert loaded.captions == library.captions and loaded.clip_labels == library.clip_labels
     np.testing.assert_allclose(loaded.mean_b, library.mean_b)
+
+
+def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(text):
+    assert [sorted(s.labels) for s in named("Lie face UP and relax")] == [["lying_back"]]
+    assert [sorted(s.labels) for s in named("lie down on your belly")] == [["lying_front"]]
+    assert "walk_backward" in named("shuffle in reverse")[0].labels
+    assert named("lie belly up on the floor") == [] and named("stand up") == []  # both sides named, or none
+    model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
+                    "walker").eval()
+    on_front = np.r_[-1.23, 0.0, np.pi / 2, np.zeros(6)]  # pitched forward 90 degrees
+    qpos = np.stack([np.repeat(p[None], 11, 0) for p in (ON_BACK, on_front, STANDING)])
+    states = np.random.default_rng(0).normal(size=(3, 11, 24)).astype(np.float32)
+    library = CaptionLibrary.from_behaviours("walker", Behaviours(model.sample_z(3), qpos, states), model, text,
+                                             BehaviourConfig())
+    assert library.clip_labels[0][0] == "lying_back" and library.clip_labels[1][0] == "lying_front"
+    for prompt, clip in (("lie face up and relax", 0), ("lie down with your chest on the ground", 1),
+                         ("rest flat on your stomach", 1), ("lie supine", 0)):
+        found = library.match(text.encode([prompt])[0], sides=named(prompt))
+        assert found.clips.tolist() == [clip], prompt
+        assert all(c in {library.captions[i] for i in library.clip_captions[clip]} for c, _ in found.nearest)
+    # a side word outside lying and travel changes nothing: the standing clip still stands for this prompt
+    prompt = "stand up tall and face forward"
+    assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == \
+        library.match(text.encode([prompt])[0]).clips.tolist() == [2]
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):

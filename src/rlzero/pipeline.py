@@ -53,6 +53,7 @@ from .language.bridge import load_bridge
 from .language import DEFAULT_ROUTE, ROUTES
 from .language.build import load_mapper
 from .language.library import CaptionLibrary, LanguageError
+from .language.sides import named
 from .project import Projection, ProjectionIndex, load_video, side_by_side
 from .project.video import conversion_note
 from .project.grounding import GroundingError, physics_from_qpos
@@ -411,7 +412,7 @@ class RLZero:
         embedding = self.embed_prompt(prompt)
         kind = "grounding" if route == "captions" else "behaviours"
         library = self.library(kind)
-        found = library.match(embedding, self.absent_phrases(kind))
+        found = library.match(embedding, self.absent_phrases(kind), named(prompt))
         timings = {"match_s": time.perf_counter() - start}
         if kind == "grounding":
             if not isinstance(self.projector, StateIndex):

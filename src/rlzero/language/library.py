@@ -30,6 +30,7 @@ from ..project.grounding import GroundingSet
 from . import describe
 from .behaviours import BehaviourConfig, Behaviours
 from .features import Clip, Frames, control_dt, frames
+from .sides import Side
 
 FORMAT = "rlzero-captions"
 VERSION = 1
@@ -270,25 +271,44 @@ class CaptionLibrary:
         return [p.format(body=noun) for label in describe.vocabulary(self.domain) if label not in held
                 for p in describe.PHRASES[label]]
 
-    def match(self, prompt: np.ndarray, absent: tuple[list[str], np.ndarray] | None = None) -> Match:
+    def match(self, prompt: np.ndarray, absent: tuple[list[str], np.ndarray] | None = None,
+              sides: Sequence[Side] = ()) -> Match:
         """The clips whose best caption is closest to the unit prompt embedding ``prompt``. Of clips that score
         alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
-        captioned clips should hold the ones seen to do it from more starts. ``absent``: :meth:`absent_phrases`
-        and their embeddings; where one is nearer the prompt than every caption (and near enough to be what it
-        asks for), the match says so."""
+        captioned clips should hold the ones seen to do it from more starts. ``sides``: the sides the prompt's
+        words name (:func:`rlzero.language.sides.named`); where the best clip does a behaviour of a side's
+        family (it lies, or travels), the match is made again over the clips of the named side, if any.
+        ``absent``: :meth:`absent_phrases` and their embeddings; where one is nearer the prompt than every
+        caption (and near enough to be what it asks for), the match says so."""
         prompt = np.asarray(prompt, np.float32)
         cos = self.embeddings @ prompt
-        scores = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
-        order = np.lexsort((np.arange(len(scores)), -self.resets(), -scores))[:MAX_CLIPS]
-        chosen = order[scores[order] >= scores[order[0]] - MARGIN]
-        best = np.argsort(-cos, kind="stable")[:5]
+        keep = np.ones(len(self.clip_captions), bool)
+        chosen, scores = self._pool(cos, keep)
+        for side in sides:
+            if side.family.intersection(self.clip_labels[chosen[0]]):
+                keep &= np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
+        if keep.any() and not keep.all():
+            chosen, scores = self._pool(cos, keep)
+        else:
+            keep[:] = True
+        held = np.zeros(len(cos), bool)
+        for c in np.flatnonzero(keep):
+            held[self.clip_captions[c]] = True
+        best = np.argsort(-np.where(held, cos, -2.0), kind="stable")[:5]
         missing = None
         if absent is not None and absent[0]:
             phrases, embedded = absent
             far = embedded @ prompt
-            if far.max() > max(scores[chosen].max(), UNKNOWN_PROMPT):
+            if far.max() > max(scores.max(), UNKNOWN_PROMPT):
                 missing = (phrases[int(np.argmax(far))], float(far.max()))
-        return Match(chosen, scores[chosen], [(self.captions[i], float(cos[i])) for i in best], missing)
+        return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing)
+
+    def _pool(self, cos: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The best of the ``allowed`` clips by their best caption cosine, and those within MARGIN of it."""
+        scores = np.array([cos[c].max() if len(c) and ok else -1.0 for c, ok in zip(self.clip_captions, allowed)])
+        order = np.lexsort((np.arange(len(scores)), -self.resets(), -scores))[:MAX_CLIPS]
+        chosen = order[scores[order] >= scores[order[0]] - MARGIN]
+        return chosen, scores[chosen]
 
     def typical(self, clips: np.ndarray) -> int:
         """The clip of ``clips`` whose behaviour is most like theirs together: the highest cosine between its
