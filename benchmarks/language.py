@@ -20,7 +20,7 @@ quadruped prompts, session 40) and ``dev9`` and ``heldout15`` (12 cheetah prompt
 and its held-out set) and ``dev10`` and ``heldout16`` (15 walker and 15 stickman prompts each, session 41, a decision
 set and its held-out set, the checks of ``heldout12`` in its order) and ``dev11`` and ``dev12`` (the same mix,
 session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (12 cheetah and 12 quadruped prompts,
-``heldout14``'s mix), all written before any run on them.
+``heldout14``'s mix) and ``dev13`` (the same mix, a decision set), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -66,7 +66,7 @@ RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
-          "heldout17", "heldout18")
+          "heldout17", "heldout18", "dev13")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1027,6 +1027,30 @@ def prompts() -> list[Prompt]:
         P(q, "stay perfectly still", still(q), "heldout18"),
         P(q, "stand with only two feet down", two_legs, "heldout18"),
         P(q, "raise a pair of legs in the air", two_legs, "heldout18"),
+        P(c, "run at top speed", running(c), "dev13", "run"),
+        P(c, "dash ahead quickly", running(c), "dev13", "run"),
+        P(c, "stroll forward without hurry", cheetah_walking, "dev13", "walk"),
+        P(c, "plod forward", cheetah_walking, "dev13", "walk"),
+        P(c, "lie on your back, feet up", upside_down, "dev13"),
+        P(c, "turn belly up and stay", upside_down, "dev13"),
+        P(c, "stand totally still", still(c), "dev13"),
+        P(c, "don't make any movement", still(c), "dev13"),
+        P(c, "get up on your hind legs", rearing, "dev13"),
+        P(c, "raise your front end up high", rearing, "dev13"),
+        P(c, "walk back a few steps", backwards(c), "dev13"),
+        P(c, "ease backwards", backwards(c), "dev13"),
+        P(q, "walk along on four feet", quadruped_walking, "dev13", "walk"),
+        P(q, "head forward at a walking pace", quadruped_walking, "dev13", "walk"),
+        P(q, "stand upright on four legs", on_all_fours, "dev13", "stand"),
+        P(q, "stay standing on all four feet", on_all_fours, "dev13", "stand"),
+        P(q, "flip yourself onto your back", upside_down, "dev13"),
+        P(q, "lie belly up with legs in the air", upside_down, "dev13"),
+        P(q, "lie on your flank", on_side, "dev13"),
+        P(q, "keel over onto one side", on_side, "dev13"),
+        P(q, "do not stir", still(q), "dev13"),
+        P(q, "freeze where you stand", still(q), "dev13"),
+        P(q, "stand on two of your feet", two_legs, "dev13"),
+        P(q, "keep two legs up", two_legs, "dev13"),
     ]
 
 
