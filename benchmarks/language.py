@@ -20,7 +20,8 @@ quadruped prompts, session 40) and ``dev9`` and ``heldout15`` (12 cheetah prompt
 and its held-out set) and ``dev10`` and ``heldout16`` (15 walker and 15 stickman prompts each, session 41, a decision
 set and its held-out set, the checks of ``heldout12`` in its order) and ``dev11`` and ``dev12`` (the same mix,
 session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (12 cheetah and 12 quadruped prompts,
-``heldout14``'s mix) and ``dev13`` (the same mix, a decision set), all written before any run on them.
+``heldout14``'s mix) and ``dev13`` (the same mix, a decision set) and ``dev14`` (10 stickman prompts about raised
+arms, one or both, and hands, a decision set), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -66,7 +67,7 @@ RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
-          "heldout17", "heldout18", "dev13")
+          "heldout17", "heldout18", "dev13", "dev14")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -146,6 +147,10 @@ def jumping(c: Clip) -> bool:
 
 def arms_up(c: Clip) -> bool:
     return c.hands_up >= 1.5
+
+
+def one_arm_up(c: Clip) -> bool:
+    return 0.7 <= c.hands_up < 1.5
 
 
 def sitting(c: Clip) -> bool:
@@ -1051,6 +1056,16 @@ def prompts() -> list[Prompt]:
         P(q, "freeze where you stand", still(q), "dev13"),
         P(q, "stand on two of your feet", two_legs, "dev13"),
         P(q, "keep two legs up", two_legs, "dev13"),
+        P(s, "lift your hands above your head", arms_up, "dev14"),
+        P(s, "stretch both arms straight up", arms_up, "dev14"),
+        P(s, "hold two hands up in the air", arms_up, "dev14"),
+        P(s, "reach for the sky with both hands", arms_up, "dev14"),
+        P(s, "put your arms up high", arms_up, "dev14"),
+        P(s, "raise one hand", one_arm_up, "dev14"),
+        P(s, "lift a single arm up", one_arm_up, "dev14"),
+        P(s, "hold one arm above your head", one_arm_up, "dev14"),
+        P(s, "balance on both hands, upside down", handstand, "dev14"),
+        P(s, "prop yourself up on your hands, body straight", planking, "dev14"),
     ]
 
 
