@@ -247,6 +247,20 @@ def test_a_kept_library_leads_the_new_one_recaptioned_and_its_rollouts_are_not_r
                                        kept=replace(library, kind="grounding"))
 
 
+def test_kept_clips_rolled_out_from_one_more_reset_keep_only_the_captions_both_earn(text):
+    library, model, states = _library(text)  # one reset: standing, on its back, standing
+    none = Behaviours(np.zeros((0, 4), np.float32), np.zeros((0, 11, 9)), np.zeros((0, 11, 24)))
+    again = Behaviours(library.source_z[[0, 1]], np.stack([np.repeat(ON_BACK[None], 11, 0)] * 2), states[:2])
+    agreed = CaptionLibrary.from_behaviours("walker", none, model, text, BehaviourConfig(), kept=library,
+                                            kept_also=[(np.array([0, 1]), again)])
+    held = [[agreed.captions[i] for i in ids] for ids in agreed.clip_captions]
+    assert "stand up" not in held[0] and "staying still" in held[0]  # stood once, lay on its back once: still
+    assert held[1] == [library.captions[i] for i in library.clip_captions[1]]  # on its back both times
+    assert "stand up" in held[2]  # not rolled out again
+    assert agreed.resets().tolist() == [2, 2, 1] and agreed.meta["kept"]["rolled_out_again"] == 2
+    np.testing.assert_array_equal(agreed.features, library.features)
+
+
 def test_of_equally_captioned_clips_the_pool_takes_those_more_resets_agreed_on_first(text):
     library, model, states = _library(text)  # one reset: clips 0 and 2 stand
     z = model.sample_z(1)

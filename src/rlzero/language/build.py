@@ -51,7 +51,8 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
     keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`). ``repertoire_folder`` adds
     that repertoire's proposed z's to the behaviours; it must have been made with this FB model. ``keep``: a
     behaviours library of the first z's of that list, whose clips are kept and recaptioned instead of rolled
-    out again; only the z's after them are rolled out."""
+    out again; only the z's after them are rolled out, and the kept clips that hold fewer than ``resets`` resets
+    from the resets they lack, keeping the captions those agree on too."""
     if resets < 1:
         raise ValueError(f"resets must be at least 1, got {resets}")
     grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
@@ -70,8 +71,16 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
     cache = [Path(run) / (f"reset-{seed + r}" + (f"-from-{done}" if done else "")) for r in range(resets)]
     runs = [roll_out_behaviours(model, z[done:], path, BehaviourConfig(seed=seed + r)) if done < len(z)
             else _no_behaviours(model, cfg) for r, path in enumerate(cache)]
+    kept_also = []  # the kept clips that hold fewer resets, rolled out from each reset they lack
+    if kept is not None:
+        counts = kept.resets()
+        for r in range(1, resets):
+            lack = np.flatnonzero(counts <= r)
+            if len(lack):
+                kept_also.append((lack, roll_out_behaviours(model, z[lack], Path(run) / f"reset-{seed + r}-kept",
+                                                            BehaviourConfig(seed=seed + r))))
     libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:],
-                                                             kept=kept)
+                                                             kept=kept, kept_also=kept_also)
     if repertoire is not None:
         libraries["behaviours"].meta["repertoire"] = {"sha256": file_sha256(Path(repertoire_folder) / TABLE_FILE),
                                                       "z": len(z) - BEHAVIOURS}

@@ -16,7 +16,8 @@ def caption(
     publish: bool = typer.Option(False, help="write it to artifacts/<domain>/language instead"),
     mapper_steps: int = typer.Option(3000, help="updates of the caption -> z mapper (0: no mapper)"),
     seed: int = typer.Option(0),
-    resets: int = typer.Option(1, help="resets each behaviour z is rolled out from; a z keeps the captions all earn"),
+    resets: int = typer.Option(1, help="resets each behaviour z is rolled out from; a z keeps the captions all earn "
+                               "(with --keep, kept clips that hold fewer are rolled out from the resets they lack)"),
     with_repertoire: bool = typer.Option(False, help="also roll out and caption the z's of the domain's repertoire"),
     keep: Path = typer.Option(None, help="a behaviours library of the first z's (e.g. the committed one): its clips "
                               "are kept and recaptioned, only the z's after them are rolled out"),

@@ -164,14 +164,17 @@ class CaptionLibrary:
     @classmethod
     def from_behaviours(cls, domain: str, behaviours: Behaviours, model: FBModel, encoder: TextEncoder,
                         cfg: BehaviourConfig, also: Sequence[Behaviours] = (),
-                        kept: CaptionLibrary | None = None) -> CaptionLibrary:
+                        kept: CaptionLibrary | None = None,
+                        kept_also: Sequence[tuple[np.ndarray, Behaviours]] = ()) -> CaptionLibrary:
         """One clip per z: the kept second half of its rollout from a fresh reset, captioned.
 
         ``also``: rollouts of the same z's from other resets. A z keeps only the captions that all of its
         rollouts earn, so a prompt is matched with what the z does from any start, not from one: a
         stickman z captioned "walk" from one reset lay on its back from the benchmark's.
         ``kept``: a behaviours library whose clips come first, as they are, recaptioned by :meth:`recaptioned`
-        (rolled out again on another machine, the same z's can end in other behaviours)."""
+        (rolled out again on another machine, the same z's can end in other behaviours). ``kept_also``: (kept
+        clip ids, their z's rolled out from one more reset) pairs; those clips keep only the captions that rollout
+        earns too, and count one reset more."""
         if any(not np.array_equal(other.z, behaviours.z) for other in also):
             raise ValueError("rollouts from other resets must be of the same z's, in the same order")
         if kept is not None and kept.kind != "behaviours":
@@ -191,15 +194,21 @@ class CaptionLibrary:
         source_z = behaviours.z
         if kept is not None:
             given = kept.recaptioned()
+            counts = kept.resets()
+            for ids, other in kept_also:
+                for i, q in zip(ids, other.qpos):
+                    earned = set(describe.captions(domain, Clip.of(frames(domain, q), dt)))
+                    given[i] = [t for t in given[i] if t in earned]
+                counts[ids] += 1
             clips = [Clip(*row.tolist()) for row in kept.features] + clips
             mean_b = np.concatenate([kept.mean_b, mean_b])
             source_z = np.concatenate([kept.source_z, source_z])
             shown = np.concatenate([kept.shown, shown.astype(np.float32)])
             shown_states = np.concatenate([kept.shown_states, shown_states.astype(np.float32)])
-            counts = kept.resets()
             cuts = np.flatnonzero(np.diff(counts)) + 1
             meta["kept"] = {"clips": len(given), "sha256": kept.meta.get("sha256"), "source": kept.meta["source"],
-                            "resets": [[len(run), int(run[0])] for run in np.split(counts, cuts) if len(run)]}
+                            "resets": [[len(run), int(run[0])] for run in np.split(counts, cuts) if len(run)],
+                            "rolled_out_again": int(sum(len(ids) for ids, _ in kept_also))}
         return cls._captioned(domain, "behaviours", clips, encoder, mean_b, source_z, meta, agree, given,
                               shown=shown, shown_states=shown_states)
 
