@@ -21,7 +21,8 @@ and its held-out set) and ``dev10`` and ``heldout16`` (15 walker and 15 stickman
 set and its held-out set, the checks of ``heldout12`` in its order) and ``dev11`` and ``dev12`` (the same mix,
 session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (12 cheetah and 12 quadruped prompts,
 ``heldout14``'s mix) and ``dev13`` (the same mix, a decision set) and ``dev14`` (10 stickman prompts about raised
-arms, one or both, and hands, a decision set), all written before any run on them.
+arms, one or both, and hands, a decision set) and ``dev15`` and ``heldout19`` (15 stickman prompts each, heldout12's
+stickman mix, a decision set and its held-out set), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -67,7 +68,7 @@ RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
-          "heldout17", "heldout18", "dev13", "dev14")
+          "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1066,6 +1067,36 @@ def prompts() -> list[Prompt]:
         P(s, "hold one arm above your head", one_arm_up, "dev14"),
         P(s, "balance on both hands, upside down", handstand, "dev14"),
         P(s, "prop yourself up on your hands, body straight", planking, "dev14"),
+        P(s, "stand up straight and don't sway", standing(s), "dev15", "stand"),
+        P(s, "pick yourself up and stand", standing(s), "dev15", "stand"),
+        P(s, "walk forward at an ordinary pace", walking(s), "dev15", "walk"),
+        P(s, "take steps ahead", walking(s), "dev15", "walk"),
+        P(s, "travel backwards slowly", backwards(s), "dev15"),
+        P(s, "lie down on your back and stay", on_back, "dev15"),
+        P(s, "lie with your face to the ground", on_front, "dev15"),
+        P(s, "lower yourself to kneeling", kneeling, "dev15"),
+        P(s, "lower your hips into a squat", squatting, "dev15"),
+        P(s, "hold dead still", still(s), "dev15"),
+        P(s, "stand in a lunge", lunging, "dev15"),
+        P(s, "raise your arms over your head", arms_up, "dev15"),
+        P(s, "sit down flat on the floor", sitting, "dev15"),
+        P(s, "hold the plank position", planking, "dev15"),
+        P(s, "balance upside down on your hands", handstand, "dev15"),
+        P(s, "stand and keep your balance", standing(s), "heldout19", "stand"),
+        P(s, "come up onto your feet", standing(s), "heldout19", "stand"),
+        P(s, "walk on ahead", walking(s), "heldout19", "walk"),
+        P(s, "walk somewhere ahead of you", walking(s), "heldout19", "walk"),
+        P(s, "move backwards bit by bit", backwards(s), "heldout19"),
+        P(s, "lie with your back to the floor", on_back, "heldout19"),
+        P(s, "lie prone and stay", on_front, "heldout19"),
+        P(s, "kneel with both knees down", kneeling, "heldout19"),
+        P(s, "stay in a squat", squatting, "heldout19"),
+        P(s, "stand still and don't move", still(s), "heldout19"),
+        P(s, "lunge low and stay", lunging, "heldout19"),
+        P(s, "lift both your arms up", arms_up, "heldout19"),
+        P(s, "sit down on the ground", sitting, "heldout19"),
+        P(s, "get in a plank", planking, "heldout19"),
+        P(s, "hold a handstand", handstand, "heldout19"),
     ]
 
 
