@@ -22,7 +22,8 @@ set and its held-out set, the checks of ``heldout12`` in its order) and ``dev11`
 session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (12 cheetah and 12 quadruped prompts,
 ``heldout14``'s mix) and ``dev13`` (the same mix, a decision set) and ``dev14`` (10 stickman prompts about raised
 arms, one or both, and hands, a decision set) and ``dev15`` and ``heldout19`` (15 stickman prompts each, heldout12's
-stickman mix, a decision set and its held-out set), all written before any run on them.
+stickman mix, a decision set and its held-out set) and ``dev16`` and ``heldout20`` (12 quadruped prompts each,
+heldout14's quadruped mix), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -68,7 +69,8 @@ RESULTS = Path(__file__).parent / "results"
 SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
-          "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19")
+          "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
+          "dev16", "heldout20")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1097,6 +1099,30 @@ def prompts() -> list[Prompt]:
         P(s, "sit down on the ground", sitting, "heldout19"),
         P(s, "get in a plank", planking, "heldout19"),
         P(s, "hold a handstand", handstand, "heldout19"),
+        P(q, "walk forward steadily on all fours", quadruped_walking, "dev16", "walk"),
+        P(q, "set off at a walk", quadruped_walking, "dev16", "walk"),
+        P(q, "stand squarely on four feet", on_all_fours, "dev16", "stand"),
+        P(q, "keep all your legs on the ground", on_all_fours, "dev16", "stand"),
+        P(q, "lie on your back with your feet skyward", upside_down, "dev16"),
+        P(q, "tumble onto your back", upside_down, "dev16"),
+        P(q, "rest on your side", on_side, "dev16"),
+        P(q, "flop over sideways", on_side, "dev16"),
+        P(q, "stay frozen", still(q), "dev16"),
+        P(q, "don't move any leg", still(q), "dev16"),
+        P(q, "balance on two feet only", two_legs, "dev16"),
+        P(q, "lift a pair of legs up", two_legs, "dev16"),
+        P(q, "go ahead at walking pace", quadruped_walking, "heldout20", "walk"),
+        P(q, "trot forwards", quadruped_walking, "heldout20", "walk"),
+        P(q, "plant all four feet and stand", on_all_fours, "heldout20", "stand"),
+        P(q, "stand on every leg", on_all_fours, "heldout20", "stand"),
+        P(q, "flip over, legs in the air", upside_down, "heldout20"),
+        P(q, "end up belly to the sky", upside_down, "heldout20"),
+        P(q, "lie down on your side and stay", on_side, "heldout20"),
+        P(q, "fall onto one side", on_side, "heldout20"),
+        P(q, "keep still", still(q), "heldout20"),
+        P(q, "hold your position without moving", still(q), "heldout20"),
+        P(q, "stand on only two legs", two_legs, "heldout20"),
+        P(q, "hold two feet off the floor", two_legs, "heldout20"),
     ]
 
 
