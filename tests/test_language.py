@@ -189,6 +189,25 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
         library.match(text.encode([prompt])[0]).clips.tolist() == [2]
 
 
+def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that_many(text):
+    assert [sorted(s.labels) for s in named("stand on all fours")] == [["standing"]]
+    assert named("stand on two feet and lift the other two")[0].labels == {"two_legs"}
+    assert named("two legs up, three down") == []  # two counts named: the embedding alone decides
+    captions = ["standing on three legs", "standing upright", "standing on only two feet"]
+    library = CaptionLibrary("quadruped", "behaviours", captions, text.encode(captions),
+                             [np.array([i], np.int32) for i in range(3)], [["three_legs"], ["standing"], ["two_legs"]],
+                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
+                             np.zeros((3, 4), np.float32), {})
+    for prompt, clip in (("stand upright on four legs", 1), ("stand with every foot on the ground", 1),
+                         ("hold up two of your legs", 2), ("stand on three legs", 0)):
+        assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [clip], prompt
+    # a biped has no clip on two or three legs: the count changes nothing there
+    walker, _, _ = _library(text)
+    prompt = "stand up on two feet"
+    assert walker.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == \
+        walker.match(text.encode([prompt])[0]).clips.tolist()
+
+
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):
     library, _, _ = _library(text)  # two clips stand, one lies on its back: nothing walks
     absent = library.absent_phrases()

@@ -286,7 +286,7 @@ class CaptionLibrary:
         alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
         captioned clips should hold the ones seen to do it from more starts. ``sides``: the sides the prompt's
         words name (:func:`rlzero.language.sides.named`); where the best clip does a behaviour of a side's
-        family (it lies, or travels), the match is made again over the clips of the named side, if any.
+        family (it lies, travels or stands), the match is made again over the clips of the named side, if any.
         ``absent``: :meth:`absent_phrases` and their embeddings; where one is nearer the prompt than every
         caption (and near enough to be what it asks for), the match says so."""
         prompt = np.asarray(prompt, np.float32)
@@ -295,11 +295,10 @@ class CaptionLibrary:
         chosen, scores = self._pool(cos, keep)
         for side in sides:
             if side.family.intersection(self.clip_labels[chosen[0]]):
-                keep &= np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
-        if keep.any() and not keep.all():
+                narrowed = keep & np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
+                keep = narrowed if narrowed.any() else keep
+        if not keep.all():
             chosen, scores = self._pool(cos, keep)
-        else:
-            keep[:] = True
         held = np.zeros(len(cos), bool)
         for c in np.flatnonzero(keep):
             held[self.clip_captions[c]] = True

@@ -1,9 +1,11 @@
-"""Which side of a pair a prompt names, read from its words: the side the body lies on, and the way it travels.
+"""Which side of a group a prompt names, read from its words: the side the body lies on, the way it travels,
+and how many feet a quadruped stands on.
 
-A sentence embedding hears opposites as neighbours: MiniLM puts "lie face up and relax" nearest "lying face
-down" (0.77), above every caption of lying on the back, and "shuffle in reverse" nearest "flipping forwards".
-The embedding still decides what kind of behaviour a prompt asks for; where that is lying or travelling and
-the prompt's words name one side of the pair (and not the other), the match keeps to the clips of that side
+A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
+face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
+and "stand upright on four legs" nearest "standing on three legs". The embedding still decides what kind of
+behaviour a prompt asks for; where that is lying, travelling or standing and the prompt's words name one side of
+the group (and no other), the match keeps to the clips of that side
 (:meth:`rlzero.language.library.CaptionLibrary.match`). "A forward lunge" or "legs in front" change nothing:
 the behaviour they find neither lies nor travels. The lexicon is short and listed here.
 """
@@ -19,35 +21,40 @@ _BACKWARD = tuple(label.replace("forward", "backward") for label in _FORWARD)
 
 @dataclass(frozen=True)
 class Side:
-    """One side of a pair: the labels of the pair's whole family, and those of this side."""
+    """One side of a group: the labels of the group's whole family, and those of this side."""
 
     family: frozenset[str]
     labels: frozenset[str]
 
 
-#: pairs of sides, each with the words naming it: regular expressions matched as whole words of the lower-cased
-#: prompt
-PAIRS: tuple[tuple[tuple[str, Side], tuple[str, Side]], ...] = tuple(
-    ((words_a, Side(frozenset(family), frozenset(a))), (words_b, Side(frozenset(family), frozenset(b))))
-    for family, (words_a, a), (words_b, b) in (
-        (("lying", "lying_back", "lying_front", "lying_side"),
-         (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first", ("lying_front",)),
-         (r"on(?:to)? (?:your|its|the|his|her) back|spine|supine|face[- ]?up"
-          r"|facing (?:up|upwards?|the sky|the ceiling)|belly[- ]up", ("lying_back",))),
-        (_FORWARD + _BACKWARD,
-         (r"forwards?|ahead|onwards?", _FORWARD),
-         (r"backwards?|reverse|retreat\w*|rearwards?|back (?:up|off|away)|back ?flip", _BACKWARD)),
-    )
+def _group(family: tuple[str, ...], *sides: tuple[str, tuple[str, ...]]) -> tuple[tuple[str, Side], ...]:
+    return tuple((words, Side(frozenset(family), frozenset(labels))) for words, labels in sides)
+
+
+#: groups of sides (two or more), each side with the words naming it: regular expressions matched as whole words of
+#: the lower-cased prompt
+GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
+    _group(("lying", "lying_back", "lying_front", "lying_side"),
+           (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first", ("lying_front",)),
+           (r"on(?:to)? (?:your|its|the|his|her) back|spine|supine|face[- ]?up"
+            r"|facing (?:up|upwards?|the sky|the ceiling)|belly[- ]up", ("lying_back",))),
+    _group(_FORWARD + _BACKWARD,
+           (r"forwards?|ahead|onwards?", _FORWARD),
+           (r"backwards?|reverse|retreat\w*|rearwards?|back (?:up|off|away)|back ?flip", _BACKWARD)),
+    _group(("standing", "two_legs", "three_legs"),  # how many feet a quadruped stands on
+           (r"four|fours|every (?:foot|leg|paw)|all (?:your |its |the )?(?:feet|legs|paws)", ("standing",)),
+           (r"three", ("three_legs",)),
+           (r"two|pair|both", ("two_legs",))),
 )
-_COMPILED = tuple(tuple((re.compile(rf"\b(?:{words})\b"), side) for words, side in pair) for pair in PAIRS)
+_COMPILED = tuple(tuple((re.compile(rf"\b(?:{words})\b"), side) for words, side in group) for group in GROUPS)
 
 
 def named(prompt: str) -> list[Side]:
-    """The sides a prompt's words name: of each pair, the one side named where the other is not."""
+    """The sides a prompt's words name: of each group, the one side named where no other is."""
     text = prompt.lower()
     out = []
-    for (first, side_a), (second, side_b) in _COMPILED:
-        a, b = first.search(text) is not None, second.search(text) is not None
-        if a != b:
-            out.append(side_a if a else side_b)
+    for group in _COMPILED:
+        hits = [side for words, side in group if words.search(text)]
+        if len(hits) == 1:
+            out.append(hits[0])
     return out
