@@ -182,11 +182,13 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
                          ("rest flat on your stomach", 1), ("lie supine", 0)):
         found = library.match(text.encode([prompt])[0], sides=named(prompt))
         assert found.clips.tolist() == [clip], prompt
+        assert found.kept_to == (("lying_back",) if clip == 0 else ("lying_front",))
         assert all(c in {library.captions[i] for i in library.clip_captions[clip]} for c, _ in found.nearest)
     # a side word outside lying and travel changes nothing: the standing clip still stands for this prompt
     prompt = "stand up tall and face forward"
-    assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == \
-        library.match(text.encode([prompt])[0]).clips.tolist() == [2]
+    found = library.match(text.encode([prompt])[0], sides=named(prompt))
+    assert found.clips.tolist() == library.match(text.encode([prompt])[0]).clips.tolist() == [2]
+    assert found.kept_to == ()
 
 
 def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that_many(text):
@@ -357,6 +359,7 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     assert r.stderr == "", r.stderr  # no library's progress bars or warnings in the user's terminal
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
+    assert summary["prompt"]["kept_to_sides"] == []  # no side word in "stand up"
     assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]
     assert summary["return"] > 0 and summary["distinct_states"] > 1
 

@@ -84,6 +84,7 @@ class Match:
     scores: np.ndarray  # per clip in ``clips``
     nearest: list[tuple[str, float]]  # the best captions and their cosines
     missing: tuple[str, float] | None = None  # a phrasing no clip earned, nearer the prompt than every caption
+    kept_to: tuple[str, ...] = ()  # the labels of the sides the prompt's words kept the match to
 
     @property
     def best(self) -> float:
@@ -293,10 +294,13 @@ class CaptionLibrary:
         cos = self.embeddings @ prompt
         keep = np.ones(len(self.clip_captions), bool)
         chosen, scores = self._pool(cos, keep)
+        kept_to: list[str] = []
         for side in sides:
             if side.family.intersection(self.clip_labels[chosen[0]]):
                 narrowed = keep & np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
-                keep = narrowed if narrowed.any() else keep
+                if narrowed.any():
+                    keep = narrowed
+                    kept_to += sorted(side.labels)
         if not keep.all():
             chosen, scores = self._pool(cos, keep)
         held = np.zeros(len(cos), bool)
@@ -309,7 +313,7 @@ class CaptionLibrary:
             far = embedded @ prompt
             if far.max() > max(scores.max(), UNKNOWN_PROMPT):
                 missing = (phrases[int(np.argmax(far))], float(far.max()))
-        return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing)
+        return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing, tuple(kept_to))
 
     def _pool(self, cos: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The best of the ``allowed`` clips by their best caption cosine, and those within MARGIN of it."""
