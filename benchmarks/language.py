@@ -23,7 +23,8 @@ session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (1
 ``heldout14``'s mix) and ``dev13`` (the same mix, a decision set) and ``dev14`` (10 stickman prompts about raised
 arms, one or both, and hands, a decision set) and ``dev15`` and ``heldout19`` (15 stickman prompts each, heldout12's
 stickman mix, a decision set and its held-out set) and ``dev16`` and ``heldout20`` (12 quadruped prompts each,
-heldout14's quadruped mix), all written before any run on them.
+heldout14's quadruped mix) and ``dev17`` and ``heldout21`` (10 stickman prompts each about raised arms, one or
+both, and handstands and planks worded with "hands"), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -70,7 +71,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
-          "dev16", "heldout20")
+          "dev16", "heldout20", "dev17", "heldout21")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1123,6 +1124,26 @@ def prompts() -> list[Prompt]:
         P(q, "hold your position without moving", still(q), "heldout20"),
         P(q, "stand on only two legs", two_legs, "heldout20"),
         P(q, "hold two feet off the floor", two_legs, "heldout20"),
+        P(s, "raise both your arms up high", arms_up, "dev17"),
+        P(s, "hands up above your head", arms_up, "dev17"),
+        P(s, "lift two arms toward the ceiling", arms_up, "dev17"),
+        P(s, "stick your hands up in the air", arms_up, "dev17"),
+        P(s, "raise a single hand", one_arm_up, "dev17"),
+        P(s, "put one arm up", one_arm_up, "dev17"),
+        P(s, "stand on your hands, feet up", handstand, "dev17"),
+        P(s, "flip over onto both hands", handstand, "dev17"),
+        P(s, "hold a plank on your hands and toes", planking, "dev17"),
+        P(s, "rest on your hands in a plank", planking, "dev17"),
+        P(s, "reach up with both hands", arms_up, "heldout21"),
+        P(s, "throw both arms into the air", arms_up, "heldout21"),
+        P(s, "hold your arms straight overhead", arms_up, "heldout21"),
+        P(s, "put your hands high up", arms_up, "heldout21"),
+        P(s, "lift just one hand", one_arm_up, "heldout21"),
+        P(s, "raise an arm above you", one_arm_up, "heldout21"),
+        P(s, "go up onto your hands, legs in the air", handstand, "heldout21"),
+        P(s, "balance upside down on both hands", handstand, "heldout21"),
+        P(s, "hold yourself up on your hands in a plank", planking, "heldout21"),
+        P(s, "plank on your hands", planking, "heldout21"),
     ]
 
 
