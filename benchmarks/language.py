@@ -24,7 +24,8 @@ session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (1
 arms, one or both, and hands, a decision set) and ``dev15`` and ``heldout19`` (15 stickman prompts each, heldout12's
 stickman mix, a decision set and its held-out set) and ``dev16`` and ``heldout20`` (12 quadruped prompts each,
 heldout14's quadruped mix) and ``dev17`` and ``heldout21`` (10 stickman prompts each about raised arms, one or
-both, and handstands and planks worded with "hands"), all written before any run on them.
+both, and handstands and planks worded with "hands") and ``heldout22`` (the same mix), all written before any run
+on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -71,7 +72,8 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
-          "dev16", "heldout20", "dev17", "heldout21")
+          "dev16", "heldout20", "dev17", "heldout21",
+          "heldout22")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1144,6 +1146,16 @@ def prompts() -> list[Prompt]:
         P(s, "balance upside down on both hands", handstand, "heldout21"),
         P(s, "hold yourself up on your hands in a plank", planking, "heldout21"),
         P(s, "plank on your hands", planking, "heldout21"),
+        P(s, "get both hands up", arms_up, "heldout22"),
+        P(s, "raise your arms as high as they go", arms_up, "heldout22"),
+        P(s, "lift both hands over your head and hold", arms_up, "heldout22"),
+        P(s, "wave both arms above you", arms_up, "heldout22"),
+        P(s, "hold a single arm up high", one_arm_up, "heldout22"),
+        P(s, "raise one arm and keep it there", one_arm_up, "heldout22"),
+        P(s, "walk up onto your hands and stay inverted", handstand, "heldout22"),
+        P(s, "turn upside down, weight on your hands", handstand, "heldout22"),
+        P(s, "support your body on hands and feet, straight as a board", planking, "heldout22"),
+        P(s, "do a plank with your hands under your shoulders", planking, "heldout22"),
     ]
 
 
