@@ -194,7 +194,7 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
 def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that_many(text):
     assert [sorted(s.labels) for s in named("stand on all fours")] == [["standing"]]
     assert named("stand on two feet and lift the other two")[0].labels == {"two_legs"}
-    assert named("two legs up, three down") == []  # two counts named: the embedding alone decides
+    assert not [s for s in named("two legs up, three down") if "two_legs" in s.family]  # two counts: no side
     captions = ["standing on three legs", "standing upright", "standing on only two feet"]
     library = CaptionLibrary("quadruped", "behaviours", captions, text.encode(captions),
                              [np.array([i], np.int32) for i in range(3)], [["three_legs"], ["standing"], ["two_legs"]],
@@ -208,6 +208,20 @@ def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that
     prompt = "stand up on two feet"
     assert walker.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == \
         walker.match(text.encode([prompt])[0]).clips.tolist()
+
+
+def test_both_hands_keep_a_raised_arm_match_to_clips_raising_both_but_hands_that_hold_the_body_do_not(text):
+    assert any("arms_up" in s.labels for s in named("raise both hands high"))
+    assert not any("arms_up" in s.labels for s in named("balance upside down on both hands"))
+    captions = ["raise a hand", "raise your arms", "upside down, raise a hand"]
+    library = CaptionLibrary("stickman", "behaviours", captions, text.encode(captions),
+                             [np.array([i], np.int32) for i in range(3)],
+                             [["standing", "arm_up"], ["standing", "arms_up"], ["upside_down", "arm_up"]],
+                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
+                             np.zeros((3, 4), np.float32), {})
+    for prompt, clip in (("raise both hands high", 1), ("put your hands high up", 1),
+                         ("balance upside down on both hands", 2)):
+        assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [clip], prompt
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):

@@ -1,13 +1,14 @@
 """Which side of a group a prompt names, read from its words: the side the body lies on, the way it travels,
-and how many feet a quadruped stands on.
+how many feet a quadruped stands on, and how many arms are raised.
 
 A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
 face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
-and "stand upright on four legs" nearest "standing on three legs". The embedding still decides what kind of
-behaviour a prompt asks for; where that is lying, travelling or standing and the prompt's words name one side of
-the group (and no other), the match keeps to the clips of that side
-(:meth:`rlzero.language.library.CaptionLibrary.match`). "A forward lunge" or "legs in front" change nothing:
-the behaviour they find neither lies nor travels. The lexicon is short and listed here.
+"stand upright on four legs" nearest "standing on three legs", and "raise both hands high" nearest "raise a hand".
+The embedding still decides what kind of behaviour a prompt asks for; where that is lying, travelling, standing
+or raising an arm and the prompt's words name one side of the group (and no other), the match keeps to the clips
+of that side (:meth:`rlzero.language.library.CaptionLibrary.match`). "A forward lunge" or "legs in front" change
+nothing: the behaviour they find neither lies nor travels; nor do the hands of "balance on your hands", which hold
+the body up. The lexicon is short and listed here.
 """
 
 from __future__ import annotations
@@ -45,6 +46,10 @@ GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
            (r"four|fours|every (?:foot|leg|paw)|all (?:your |its |the )?(?:feet|legs|paws)", ("standing",)),
            (r"three", ("three_legs",)),
            (r"two|pair|both", ("two_legs",))),
+    _group(("arm_up", "arms_up"),  # one arm raised or both; hands that hold the body up ("on your hands") are not
+           (r"(?<!on )(?<!onto )both|two|arms|(?<!on )(?<!onto )(?<!on your )(?<!onto your )"
+            r"(?<!on both )(?<!onto both )(?<!on its )hands", ("arms_up",)),
+           (r"one|single|a hand|an arm|either", ("arm_up",))),
 )
 _COMPILED = tuple(tuple((re.compile(rf"\b(?:{words})\b"), side) for words, side in group) for group in GROUPS)
 
