@@ -24,8 +24,8 @@ session 41, decision sets) and ``heldout17`` (the same mix) and ``heldout18`` (1
 arms, one or both, and hands, a decision set) and ``dev15`` and ``heldout19`` (15 stickman prompts each, heldout12's
 stickman mix, a decision set and its held-out set) and ``dev16`` and ``heldout20`` (12 quadruped prompts each,
 heldout14's quadruped mix) and ``dev17`` and ``heldout21`` (10 stickman prompts each about raised arms, one or
-both, and handstands and planks worded with "hands") and ``heldout22`` (the same mix), all written before any run
-on them.
+both, and handstands and planks worded with "hands") and ``heldout22`` (the same mix) and ``heldout23`` (15 walker
+and 15 stickman prompts, heldout12's mix, session 41's last code), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -73,7 +73,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22")
+          "heldout22", "heldout23")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1156,6 +1156,36 @@ def prompts() -> list[Prompt]:
         P(s, "turn upside down, weight on your hands", handstand, "heldout22"),
         P(s, "support your body on hands and feet, straight as a board", planking, "heldout22"),
         P(s, "do a plank with your hands under your shoulders", planking, "heldout22"),
+        P(s, "rise and stay standing tall", standing(s), "heldout23", "stand"),
+        P(s, "get up off the floor and stand", standing(s), "heldout23", "stand"),
+        P(s, "walk forward like a person", walking(s), "heldout23", "walk"),
+        P(s, "keep on walking ahead", walking(s), "heldout23", "walk"),
+        P(s, "retreat a little at a time", backwards(s), "heldout23"),
+        P(s, "lie flat on your back and rest", on_back, "heldout23"),
+        P(s, "lie down with your face on the floor", on_front, "heldout23"),
+        P(s, "drop down onto both knees", kneeling, "heldout23"),
+        P(s, "crouch and hold it there", squatting, "heldout23"),
+        P(s, "stay perfectly still now", still(s), "heldout23"),
+        P(s, "lunge forward and stay down", lunging, "heldout23"),
+        P(s, "raise your hands up high", arms_up, "heldout23"),
+        P(s, "sit down on your rear", sitting, "heldout23"),
+        P(s, "hold a plank on straight arms", planking, "heldout23"),
+        P(s, "get upside down on your hands", handstand, "heldout23"),
+        P(w, "stand on your feet and stay", standing(w), "heldout23", "stand"),
+        P(w, "stand up straight and keep still", standing(w), "heldout23", "stand"),
+        P(w, "walk forward the way people do", walking(w), "heldout23", "walk"),
+        P(w, "carry on walking forwards", walking(w), "heldout23", "walk"),
+        P(w, "slowly step back and back", backwards(w), "heldout23"),
+        P(w, "rest lying flat on your back", on_back, "heldout23"),
+        P(w, "lie with your face to the floor", on_front, "heldout23"),
+        P(w, "sink down onto both knees", kneeling, "heldout23"),
+        P(w, "crouch low and stay put", squatting, "heldout23"),
+        P(w, "now stay perfectly still", still(w), "heldout23"),
+        P(w, "do a full flip", flipping, "heldout23"),
+        P(w, "jump off the ground", jumping, "heldout23"),
+        P(w, "fall over and lie still", lying, "heldout23"),
+        P(w, "set your feet far apart", legs_wide, "heldout23"),
+        P(w, "step forward into a lunge and stay", lunging, "heldout23"),
     ]
 
 
