@@ -76,6 +76,15 @@ def _csr(lists: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
     return flat, offsets
 
 
+def _pool(per_clip: np.ndarray, resets: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The best of the ``allowed`` clips by their best caption cosine ``per_clip`` (more ``resets`` first among
+    equals, then the first made), and those within MARGIN of it, with their scores."""
+    scores = np.where(allowed, per_clip, -1.0)
+    order = np.lexsort((np.arange(len(scores)), -resets, -scores))[:MAX_CLIPS]
+    chosen = order[scores[order] >= scores[order[0]] - MARGIN]
+    return chosen, scores[chosen]
+
+
 @dataclass
 class Match:
     """What a prompt found: the clips pooled and their scores, and the nearest captions."""
@@ -293,8 +302,10 @@ class CaptionLibrary:
         caption (and near enough to be what it asks for), the match says so."""
         prompt = np.asarray(prompt, np.float32)
         cos = self.embeddings @ prompt
-        keep = np.ones(len(self.clip_captions), bool)
-        chosen, scores = self._pool(cos, keep)
+        per_clip = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
+        resets = self.resets()
+        keep = np.ones(len(per_clip), bool)
+        chosen, scores = _pool(per_clip, resets, keep)
         kept_to: list[str] = []
         for side in sides:
             if side.family.intersection(self.clip_labels[chosen[0]]):
@@ -303,7 +314,7 @@ class CaptionLibrary:
                     keep = narrowed
                     kept_to += sorted(side.labels)
         if not keep.all():
-            chosen, scores = self._pool(cos, keep)
+            chosen, scores = _pool(per_clip, resets, keep)
         held = np.zeros(len(cos), bool)
         for c in np.flatnonzero(keep):
             held[self.clip_captions[c]] = True
@@ -315,13 +326,6 @@ class CaptionLibrary:
             if far.max() > max(scores.max(), UNKNOWN_PROMPT):
                 missing = (phrases[int(np.argmax(far))], float(far.max()))
         return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing, tuple(kept_to))
-
-    def _pool(self, cos: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The best of the ``allowed`` clips by their best caption cosine, and those within MARGIN of it."""
-        scores = np.array([cos[c].max() if len(c) and ok else -1.0 for c, ok in zip(self.clip_captions, allowed)])
-        order = np.lexsort((np.arange(len(scores)), -self.resets(), -scores))[:MAX_CLIPS]
-        chosen = order[scores[order] >= scores[order[0]] - MARGIN]
-        return chosen, scores[chosen]
 
     def typical(self, clips: np.ndarray) -> int:
         """The clip of ``clips`` whose behaviour is most like theirs together: the highest cosine between its
