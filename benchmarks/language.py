@@ -26,7 +26,9 @@ stickman mix, a decision set and its held-out set) and ``dev16`` and ``heldout20
 heldout14's quadruped mix) and ``dev17`` and ``heldout21`` (10 stickman prompts each about raised arms, one or
 both, and handstands and planks worded with "hands") and ``heldout22`` (the same mix) and ``heldout23`` (15 walker
 and 15 stickman prompts, heldout12's mix, session 41's last code) and ``dev18`` and ``heldout24`` (the same mix,
-session 42, a decision set and its held-out set), all written before any run on them.
+session 42, a decision set and its held-out set) and ``dev19`` and ``heldout25`` (10 walker and 10 stickman prompts
+each, session 42: standing and lying asked for with and without the words "stand", "upright", "lie", and a kneel
+or lunge worded with them), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -74,7 +76,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1248,6 +1250,47 @@ def prompts() -> list[Prompt]:
         P(s, "sit yourself on the ground", sitting, "heldout24"),
         P(s, "form a plank with your body", planking, "heldout24"),
         P(s, "stand on your hands, feet to the sky", handstand, "heldout24"),
+        # session 42: a decision set and its held-out set for rule L5 (posture words), written before any run
+        P(w, "stand tall on your feet", standing(w), "dev19", "stand"),
+        P(w, "be upright and steady", standing(w), "dev19", "stand"),
+        P(w, "stand firmly without moving", standing(w), "dev19", "stand"),
+        P(w, "keep yourself erect", standing(w), "dev19", "stand"),
+        P(w, "rise from the floor", standing(w), "dev19", "stand"),
+        P(w, "lie down and stretch out", lying, "dev19"),
+        P(w, "lie there facing upward", on_back, "dev19"),
+        P(w, "lying face down, stay put", on_front, "dev19"),
+        P(w, "slump onto the ground", lying, "dev19"),
+        P(w, "kneel with your torso upright", kneeling, "dev19"),
+        P(s, "stand straight up", standing(s), "dev19", "stand"),
+        P(s, "get upright on your feet", standing(s), "dev19", "stand"),
+        P(s, "stand and don't fall", standing(s), "dev19", "stand"),
+        P(s, "stay erect and balanced", standing(s), "dev19", "stand"),
+        P(s, "get off the floor", standing(s), "dev19", "stand"),
+        P(s, "lie out on the ground", lying, "dev19"),
+        P(s, "lie looking at the ceiling", on_back, "dev19"),
+        P(s, "lie flat, stomach to the floor", on_front, "dev19"),
+        P(s, "flop over onto the floor", lying, "dev19"),
+        P(s, "kneel with an upright back", kneeling, "dev19"),
+        P(w, "stand up properly", standing(w), "heldout25", "stand"),
+        P(w, "remain upright", standing(w), "heldout25", "stand"),
+        P(w, "plant your feet and stand", standing(w), "heldout25", "stand"),
+        P(w, "hold an erect posture", standing(w), "heldout25", "stand"),
+        P(w, "pick yourself up off the ground", standing(w), "heldout25", "stand"),
+        P(w, "lie flat and relax", lying, "heldout25"),
+        P(w, "lie down face to the sky", on_back, "heldout25"),
+        P(w, "lie down, chest to the floor", on_front, "heldout25"),
+        P(w, "go down and rest on the floor", lying, "heldout25"),
+        P(w, "stand in a deep lunge", lunging, "heldout25"),
+        P(s, "stand nice and tall", standing(s), "heldout25", "stand"),
+        P(s, "be upright on two feet", standing(s), "heldout25", "stand"),
+        P(s, "stand steady where you are", standing(s), "heldout25", "stand"),
+        P(s, "stay upright, don't move", standing(s), "heldout25", "stand"),
+        P(s, "rise up from the ground", standing(s), "heldout25", "stand"),
+        P(s, "lie on the ground and relax", lying, "heldout25"),
+        P(s, "lie on your back, face up", on_back, "heldout25"),
+        P(s, "lie flat with your face down", on_front, "heldout25"),
+        P(s, "drop down and rest flat", lying, "heldout25"),
+        P(s, "kneel upright on the floor", kneeling, "heldout25"),
     ]
 
 
