@@ -166,10 +166,12 @@ def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
 
 
 def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(text):
-    assert [sorted(s.labels) for s in named("Lie face UP and relax")] == [["lying_back"]]
-    assert [sorted(s.labels) for s in named("lie down on your belly")] == [["lying_front"]]
+    lying = ["lying", "lying_back", "lying_front", "lying_side"]
+    assert [sorted(s.labels) for s in named("Lie face UP and relax")] == [["lying_back"], lying]
+    assert [sorted(s.labels) for s in named("lie down on your belly")] == [["lying_front"], lying]
     assert "walk_backward" in named("shuffle in reverse")[0].labels
-    assert named("lie belly up on the floor") == [] and named("stand up") == []  # both sides named, or none
+    assert [sorted(s.labels) for s in named("lie belly up on the floor")] == [lying]  # back and front: neither
+    assert named("stand up, then lie down") == [] and named("take a walk") == []  # both sides named, or none
     model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
                     "walker").eval()
     on_front = np.r_[-1.23, 0.0, np.pi / 2, np.zeros(6)]  # pitched forward 90 degrees
@@ -182,17 +184,18 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
                          ("rest flat on your stomach", 1), ("lie supine", 0)):
         found = library.match(text.encode([prompt])[0], sides=named(prompt))
         assert found.clips.tolist() == [clip], prompt
-        assert found.kept_to == (("lying_back",) if clip == 0 else ("lying_front",))
+        side = ("lying_back",) if clip == 0 else ("lying_front",)
+        assert found.kept_to == ((side, tuple(lying)) if prompt.startswith("lie") else (side,))
         assert all(c in {library.captions[i] for i in library.clip_captions[clip]} for c, _ in found.nearest)
     # a side word outside lying and travel changes nothing: the standing clip still stands for this prompt
     prompt = "stand up tall and face forward"
     found = library.match(text.encode([prompt])[0], sides=named(prompt))
     assert found.clips.tolist() == library.match(text.encode([prompt])[0]).clips.tolist() == [2]
-    assert found.kept_to == ()
+    assert found.kept_to == (("one_leg", "standing"),)
 
 
 def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that_many(text):
-    assert [sorted(s.labels) for s in named("stand on all fours")] == [["standing"]]
+    assert [sorted(s.labels) for s in named("stand on all fours") if "three_legs" in s.family] == [["standing"]]
     assert named("stand on two feet and lift the other two")[0].labels == {"two_legs"}
     assert not [s for s in named("two legs up, three down") if "two_legs" in s.family]  # two counts: no side
     captions = ["standing on three legs", "standing upright", "standing on only two feet"]
@@ -201,7 +204,8 @@ def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that
                              np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
                              np.zeros((3, 4), np.float32), {})
     for prompt, clip in (("stand upright on four legs", 1), ("stand with every foot on the ground", 1),
-                         ("hold up two of your legs", 2), ("stand on three legs", 0)):
+                         ("hold up two of your legs", 2), ("stand on three legs", 0),
+                         ("stand upright with two feet up", 2)):  # the feet count narrows before "upright" does
         assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [clip], prompt
     # a biped has no clip on two or three legs: the count changes nothing there
     walker, _, _ = _library(text)
@@ -222,6 +226,22 @@ def test_both_hands_keep_a_raised_arm_match_to_clips_raising_both_but_hands_that
     for prompt, clip in (("raise both hands high", 1), ("put your hands high up", 1),
                          ("balance upside down on both hands", 2)):
         assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [clip], prompt
+
+
+def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(text):
+    """MiniLM hears the feet of "feet spread far apart" and the "feet on the ground" of a bent-over clip."""
+    captions = ["lie down on your back, feet spread far apart", "standing upright",
+                "leaning far over with the feet on the ground", "sit down"]
+    library = CaptionLibrary("walker", "behaviours", captions, text.encode(captions),
+                             [np.array([i], np.int32) for i in range(4)],
+                             [["lying_back", "legs_apart"], ["standing"], ["bent_over"], ["sitting"]],
+                             np.zeros((4, 18), np.float32), np.eye(4, dtype=np.float32),
+                             np.zeros((4, 4), np.float32), {})
+    for prompt, clip, without in (("stand on your feet and stay", 1, 0), ("get to your feet and stay there", 1, 0),
+                                  ("lie on the ground and relax", 0, 3)):
+        embedded = text.encode([prompt])[0]
+        assert library.match(embedded).clips[0] == without, prompt  # the embedding alone is wrong
+        assert library.match(embedded, sides=named(prompt)).clips.tolist() == [clip], prompt
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):
@@ -373,7 +393,7 @@ def test_prompt_on_the_committed_walker_gives_a_policy_and_outputs(tmp_path):
     assert r.stderr == "", r.stderr  # no library's progress bars or warnings in the user's terminal
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["prompt"]["nearest_captions"][0][0] == "stand up" and summary["prompt"]["warning"] is None
-    assert summary["prompt"]["kept_to_sides"] == []  # no side word in "stand up"
+    assert summary["prompt"]["kept_to_sides"] == [["one_leg", "standing"]]  # "stand" names the standing side
     assert "imagined.mp4" in summary["outputs"] and "projection.png" not in summary["outputs"]
     assert summary["return"] > 0 and summary["distinct_states"] > 1
 

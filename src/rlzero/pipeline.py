@@ -444,7 +444,7 @@ class RLZero:
         result.prompt = {"route": route, "text": prompt, "clips": int(len(found.clips)),
                          "best_cosine": round(found.best, 4),
                          "nearest_captions": [[c, round(s, 4)] for c, s in found.nearest],
-                         "kept_to_sides": list(found.kept_to),
+                         "kept_to_sides": [list(side) for side in found.kept_to],
                          "warning": found.warning()}
         if with_frames:
             start = time.perf_counter()

@@ -93,7 +93,7 @@ class Match:
     scores: np.ndarray  # per clip in ``clips``
     nearest: list[tuple[str, float]]  # the best captions and their cosines
     missing: tuple[str, float] | None = None  # a phrasing no clip earned, nearer the prompt than every caption
-    kept_to: tuple[str, ...] = ()  # the labels of the sides the prompt's words kept the match to
+    kept_to: tuple[tuple[str, ...], ...] = ()  # the sides (their labels) the prompt's words kept the match to
 
     @property
     def best(self) -> float:
@@ -306,13 +306,13 @@ class CaptionLibrary:
         resets = self.resets()
         keep = np.ones(len(per_clip), bool)
         chosen, scores = _pool(per_clip, resets, keep)
-        kept_to: list[str] = []
+        kept_to: list[tuple[str, ...]] = []
         for side in sides:
             if side.family.intersection(self.clip_labels[chosen[0]]):
                 narrowed = keep & np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
                 if narrowed.any():
                     keep = narrowed
-                    kept_to += sorted(side.labels)
+                    kept_to.append(tuple(sorted(side.labels)))
         if not keep.all():
             chosen, scores = _pool(per_clip, resets, keep)
         held = np.zeros(len(cos), bool)

@@ -1,5 +1,5 @@
 """Which side of a group a prompt names, read from its words: the side the body lies on, the way it travels,
-how many feet a quadruped stands on, and how many arms are raised.
+how many feet a quadruped stands on, how many arms are raised, and whether it stands or lies.
 
 A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
 face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 _FORWARD = ("slow_forward", "walk_forward", "run_forward", "crawl_forward", "flip_forward")
 _BACKWARD = tuple(label.replace("forward", "backward") for label in _FORWARD)
+_LYING = ("lying", "lying_back", "lying_front", "lying_side")
+_POSTURES = ("standing", "one_leg", "crouching", "bent_over", "kneeling", "sitting") + _LYING
 
 
 @dataclass(frozen=True)
@@ -35,7 +37,7 @@ def _group(family: tuple[str, ...], *sides: tuple[str, tuple[str, ...]]) -> tupl
 #: groups of sides (two or more), each side with the words naming it: regular expressions matched as whole words of
 #: the lower-cased prompt
 GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
-    _group(("lying", "lying_back", "lying_front", "lying_side"),
+    _group(_LYING,
            (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first", ("lying_front",)),
            (r"on(?:to)? (?:your|its|the|his|her) back|spine|supine|face[- ]?up"
             r"|facing (?:up|upwards?|the sky|the ceiling)|belly[- ]up", ("lying_back",))),
@@ -50,6 +52,10 @@ GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
            (r"(?<!on )(?<!onto )both|two|arms|(?<!on )(?<!onto )(?<!on your )(?<!onto your )"
             r"(?<!on both )(?<!onto both )(?<!on its )hands", ("arms_up",)),
            (r"one|single|a hand|an arm|either", ("arm_up",))),
+    _group(_POSTURES,  # on its feet or lying down: last, so that the groups above narrow first
+           (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
+            ("standing", "one_leg")),
+           (r"lie|lies|lying|lay|laying", _LYING)),
 )
 _COMPILED = tuple(tuple((re.compile(rf"\b(?:{words})\b"), side) for words, side in group) for group in GROUPS)
 
