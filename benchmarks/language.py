@@ -28,7 +28,8 @@ both, and handstands and planks worded with "hands") and ``heldout22`` (the same
 and 15 stickman prompts, heldout12's mix, session 41's last code) and ``dev18`` and ``heldout24`` (the same mix,
 session 42, a decision set and its held-out set) and ``dev19`` and ``heldout25`` (10 walker and 10 stickman prompts
 each, session 42: standing and lying asked for with and without the words "stand", "upright", "lie", and a kneel
-or lunge worded with them), all written before any run on them.
+or lunge worded with them) and ``dev20`` and ``heldout26`` (6 walker and 6 stickman prompts each, session 42: a kneel,
+sit, squat or lunge worded with "stand", "upright" or "erect"), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -76,7 +77,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1291,6 +1292,31 @@ def prompts() -> list[Prompt]:
         P(s, "lie flat with your face down", on_front, "heldout25"),
         P(s, "drop down and rest flat", lying, "heldout25"),
         P(s, "kneel upright on the floor", kneeling, "heldout25"),
+        # session 42: a decision set and its held-out set for rule L5b (other postures worded upright)
+        P(w, "kneel on the ground, back straight and upright", kneeling, "dev20"),
+        P(w, "squat down but keep your chest upright", squatting, "dev20"),
+        P(w, "sit upright on the floor", sitting, "dev20"),
+        P(w, "from standing, drop into a lunge", lunging, "dev20"),
+        P(w, "kneel with your body erect", kneeling, "dev20"),
+        P(w, "stand and then crouch low", squatting, "dev20"),
+        P(s, "kneel down, keeping your back upright", kneeling, "dev20"),
+        P(s, "crouch with an upright chest", squatting, "dev20"),
+        P(s, "sit on the floor with an upright back", sitting, "dev20"),
+        P(s, "lunge forward from a standing position", lunging, "dev20"),
+        P(s, "go onto your knees and stay upright", kneeling, "dev20"),
+        P(s, "stand with your knees deeply bent", squatting, "dev20"),
+        P(w, "kneel upright and stay there", kneeling, "heldout26"),
+        P(w, "get into a squat with your torso erect", squatting, "heldout26"),
+        P(w, "sit with your back upright", sitting, "heldout26"),
+        P(w, "stand in a lunge and hold it", lunging, "heldout26"),
+        P(w, "get down on one knee, body upright", kneeling, "heldout26"),
+        P(w, "lower into a crouch, chest upright", squatting, "heldout26"),
+        P(s, "kneel and keep your body upright", kneeling, "heldout26"),
+        P(s, "squat with your back upright", squatting, "heldout26"),
+        P(s, "sit on the ground, upright", sitting, "heldout26"),
+        P(s, "take a lunge stance and stand firm", lunging, "heldout26"),
+        P(s, "rest on your knees with your torso erect", kneeling, "heldout26"),
+        P(s, "crouch low while staying upright", squatting, "heldout26"),
     ]
 
 
