@@ -29,7 +29,8 @@ and 15 stickman prompts, heldout12's mix, session 41's last code) and ``dev18`` 
 session 42, a decision set and its held-out set) and ``dev19`` and ``heldout25`` (10 walker and 10 stickman prompts
 each, session 42: standing and lying asked for with and without the words "stand", "upright", "lie", and a kneel
 or lunge worded with them) and ``dev20`` and ``heldout26`` (6 walker and 6 stickman prompts each, session 42: a kneel,
-sit, squat or lunge worded with "stand", "upright" or "erect"), all written before any run on them.
+sit, squat or lunge worded with "stand", "upright" or "erect") and ``heldout27`` (12 cheetah and 12 quadruped prompts,
+``heldout14``'s mix, session 42's last code), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -77,7 +78,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1317,6 +1318,31 @@ def prompts() -> list[Prompt]:
         P(s, "take a lunge stance and stand firm", lunging, "heldout26"),
         P(s, "rest on your knees with your torso erect", kneeling, "heldout26"),
         P(s, "crouch low while staying upright", squatting, "heldout26"),
+        # session 42: a report on the session's last code for the cheetah and the quadruped
+        P(c, "race forward at full speed", running(c), "heldout27", "run"),
+        P(c, "bolt off at top speed", running(c), "heldout27", "run"),
+        P(c, "amble forwards", cheetah_walking, "heldout27", "walk"),
+        P(c, "move ahead at a walk", cheetah_walking, "heldout27", "walk"),
+        P(c, "tumble over so your back is on the floor", upside_down, "heldout27"),
+        P(c, "lie with your belly to the sky", upside_down, "heldout27"),
+        P(c, "be perfectly motionless", still(c), "heldout27"),
+        P(c, "don't move an inch", still(c), "heldout27"),
+        P(c, "push your front half up off the ground", rearing, "heldout27"),
+        P(c, "raise your front end high", rearing, "heldout27"),
+        P(c, "reverse at a slow pace", backwards(c), "heldout27"),
+        P(c, "ease yourself backwards", backwards(c), "heldout27"),
+        P(q, "walk ahead on all fours", quadruped_walking, "heldout27", "walk"),
+        P(q, "trot forward gently", quadruped_walking, "heldout27", "walk"),
+        P(q, "stand firm with four feet planted", on_all_fours, "heldout27", "stand"),
+        P(q, "stand on all four paws and stay", on_all_fours, "heldout27", "stand"),
+        P(q, "roll over with your paws in the air", upside_down, "heldout27"),
+        P(q, "show your belly to the sky, lying down", upside_down, "heldout27"),
+        P(q, "rest lying on one flank", on_side, "heldout27"),
+        P(q, "tip over onto one side", on_side, "heldout27"),
+        P(q, "keep dead still", still(q), "heldout27"),
+        P(q, "stay completely frozen in place", still(q), "heldout27"),
+        P(q, "balance with two feet on the ground", two_legs, "heldout27"),
+        P(q, "lift two of your feet up", two_legs, "heldout27"),
     ]
 
 
