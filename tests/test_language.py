@@ -231,17 +231,22 @@ def test_both_hands_keep_a_raised_arm_match_to_clips_raising_both_but_hands_that
 def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(text):
     """MiniLM hears the feet of "feet spread far apart" and the "feet on the ground" of a bent-over clip."""
     captions = ["lie down on your back, feet spread far apart", "standing upright",
-                "leaning far over with the feet on the ground", "sit down"]
+                "leaning far over with the feet on the ground", "sit down", "kneel on the ground"]
     library = CaptionLibrary("walker", "behaviours", captions, text.encode(captions),
-                             [np.array([i], np.int32) for i in range(4)],
-                             [["lying_back", "legs_apart"], ["standing"], ["bent_over"], ["sitting"]],
-                             np.zeros((4, 18), np.float32), np.eye(4, dtype=np.float32),
-                             np.zeros((4, 4), np.float32), {})
+                             [np.array([i], np.int32) for i in range(5)],
+                             [["lying_back", "legs_apart"], ["standing"], ["bent_over"], ["sitting"], ["kneeling"]],
+                             np.zeros((5, 18), np.float32), np.eye(5, dtype=np.float32),
+                             np.zeros((5, 5), np.float32), {})
     for prompt, clip, without in (("stand on your feet and stay", 1, 0), ("get to your feet and stay there", 1, 0),
                                   ("lie on the ground and relax", 0, 3)):
         embedded = text.encode([prompt])[0]
         assert library.match(embedded).clips[0] == without, prompt  # the embedding alone is wrong
         assert library.match(embedded, sides=named(prompt)).clips.tolist() == [clip], prompt
+    # upright words that describe another posture name no side: a kneel stays a kneel
+    assert named("kneel upright on the floor") == [] and named("stand in a deep lunge") == []
+    prompt = "kneel upright on the floor"
+    assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [4]
+    assert library.match(text.encode([prompt])[0], sides=named("stand upright")).clips.tolist() == [1]
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):

@@ -30,13 +30,20 @@ class Side:
     labels: frozenset[str]
 
 
-def _group(family: tuple[str, ...], *sides: tuple[str, tuple[str, ...]]) -> tuple[tuple[str, Side], ...]:
-    return tuple((words, Side(frozenset(family), frozenset(labels))) for words, labels in sides)
+@dataclass(frozen=True)
+class Group:
+    """Sides (two or more), each with the words naming it; ``unless``: words after which the group names none."""
+
+    sides: tuple[tuple[str, Side], ...]
+    unless: str = ""
 
 
-#: groups of sides (two or more), each side with the words naming it: regular expressions matched as whole words of
-#: the lower-cased prompt
-GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
+def _group(family: tuple[str, ...], *sides: tuple[str, tuple[str, ...]], unless: str = "") -> Group:
+    return Group(tuple((words, Side(frozenset(family), frozenset(labels))) for words, labels in sides), unless)
+
+
+#: the groups; their words are regular expressions matched as whole words of the lower-cased prompt
+GROUPS: tuple[Group, ...] = (
     _group(_LYING,
            (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first", ("lying_front",)),
            (r"on(?:to)? (?:your|its|the|his|her) back|spine|supine|face[- ]?up"
@@ -55,17 +62,27 @@ GROUPS: tuple[tuple[tuple[str, Side], ...], ...] = (
     _group(_POSTURES,  # on its feet or lying down: last, so that the groups above narrow first
            (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
             ("standing", "one_leg")),
-           (r"lie|lies|lying|lay|laying", _LYING)),
+           (r"lie|lies|lying|lay|laying", _LYING),
+           # "kneel upright", "stand in a lunge": the upright words describe another posture
+           unless=r"kneel|kneels|kneeling|knees?|sit|sits|sitting|seated|squat|squats|squatting|crouch|crouches"
+                  r"|crouching|lunge|lunges|lunging|bend|bends|bending|bent|lean|leans|leaning"),
 )
-_COMPILED = tuple(tuple((re.compile(rf"\b(?:{words})\b"), side) for words, side in group) for group in GROUPS)
+
+
+def _words(words: str) -> re.Pattern[str]:
+    return re.compile(rf"\b(?:{words})\b")
+
+
+_COMPILED = tuple((tuple((_words(words), side) for words, side in group.sides),
+                   _words(group.unless) if group.unless else None) for group in GROUPS)
 
 
 def named(prompt: str) -> list[Side]:
     """The sides a prompt's words name: of each group, the one side named where no other is."""
     text = prompt.lower()
     out = []
-    for group in _COMPILED:
-        hits = [side for words, side in group if words.search(text)]
-        if len(hits) == 1:
+    for sides, unless in _COMPILED:
+        hits = [side for words, side in sides if words.search(text)]
+        if len(hits) == 1 and not (unless and unless.search(text)):
             out.append(hits[0])
     return out
