@@ -296,8 +296,8 @@ class CaptionLibrary:
         alike, those whose captions more resets agreed on come first (then the first made): a pool of equally
         captioned clips should hold the ones seen to do it from more starts. ``sides``: the sides the prompt's
         words name (:func:`rlzero.language.sides.named`); where the best clip does a behaviour of a side's
-        family (it lies, travels, stands or raises an arm), the match is made again over the clips of the named
-        side, if any.
+        family (it lies, travels, stands, raises an arm or holds a posture), the match is made again over the
+        clips of the named side, if any (each group narrows what the ones before it left).
         ``absent``: :meth:`absent_phrases` and their embeddings; where one is nearer the prompt than every
         caption (and near enough to be what it asks for), the match says so."""
         prompt = np.asarray(prompt, np.float32)

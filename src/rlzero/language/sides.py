@@ -3,12 +3,13 @@ how many feet a quadruped stands on, how many arms are raised, and whether it st
 
 A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
 face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
-"stand upright on four legs" nearest "standing on three legs", and "raise both hands high" nearest "raise a hand".
-The embedding still decides what kind of behaviour a prompt asks for; where that is lying, travelling, standing
-or raising an arm and the prompt's words name one side of the group (and no other), the match keeps to the clips
-of that side (:meth:`rlzero.language.library.CaptionLibrary.match`). "A forward lunge" or "legs in front" change
-nothing: the behaviour they find neither lies nor travels; nor do the hands of "balance on your hands", which hold
-the body up. The lexicon is short and listed here.
+"stand upright on four legs" nearest "standing on three legs", "raise both hands high" nearest "raise a hand", and
+"be on your feet and upright" nearest "lie down on your back, hands on the ground". The embedding still decides
+what kind of behaviour a prompt asks for; where that is lying, travelling, standing, raising an arm or a posture
+and the prompt's words name one side of the group (and no other), the match keeps to the clips of that side
+(:meth:`rlzero.language.library.CaptionLibrary.match`). "A forward lunge" or "legs in front" change nothing: the
+behaviour they find neither lies nor travels; nor do the hands of "balance on your hands", which hold the body up,
+nor the "upright" of "kneel upright", which describes a kneel. The lexicon is short and listed here.
 """
 
 from __future__ import annotations
