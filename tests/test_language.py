@@ -187,7 +187,7 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
         side = ("lying_back",) if clip == 0 else ("lying_front",)
         assert found.kept_to == ((side, tuple(lying)) if prompt.startswith("lie") else (side,))
         assert all(c in {library.captions[i] for i in library.clip_captions[clip]} for c, _ in found.nearest)
-    # a side word outside lying and travel changes nothing: the standing clip still stands for this prompt
+    # "forward" does not move a standing match, and "stand" keeps it to the standing clip it found
     prompt = "stand up tall and face forward"
     found = library.match(text.encode([prompt])[0], sides=named(prompt))
     assert found.clips.tolist() == library.match(text.encode([prompt])[0]).clips.tolist() == [2]
