@@ -30,7 +30,9 @@ session 42, a decision set and its held-out set) and ``dev19`` and ``heldout25``
 each, session 42: standing and lying asked for with and without the words "stand", "upright", "lie", and a kneel
 or lunge worded with them) and ``dev20`` and ``heldout26`` (6 walker and 6 stickman prompts each, session 42: a kneel,
 sit, squat or lunge worded with "stand", "upright" or "erect") and ``heldout27`` (12 cheetah and 12 quadruped prompts,
-``heldout14``'s mix, session 42's last code), all written before any run on them.
+``heldout14``'s mix, session 42's last code) and ``dev21`` and ``heldout28`` (6 walker and 6 stickman prompts each,
+session 42: lying face up or face down said with the eyes or the face, looking up, at the sky, at the floor),
+all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -78,7 +80,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1343,6 +1345,31 @@ def prompts() -> list[Prompt]:
         P(q, "stay completely frozen in place", still(q), "heldout27"),
         P(q, "balance with two feet on the ground", two_legs, "heldout27"),
         P(q, "lift two of your feet up", two_legs, "heldout27"),
+        # session 42: a decision set and its held-out set for rule L2c (where the face or eyes look)
+        P(w, "lie flat and look up at the sky", on_back, "dev21"),
+        P(w, "lie down with your eyes toward the ceiling", on_back, "dev21"),
+        P(w, "lie down facing downward", on_front, "dev21"),
+        P(w, "lie with your gaze at the floor", on_front, "dev21"),
+        P(w, "stretch out flat on your back and rest", on_back, "dev21"),
+        P(w, "lie on your belly and stay", on_front, "dev21"),
+        P(s, "lie down and look up", on_back, "dev21"),
+        P(s, "lie still, staring at the sky", on_back, "dev21"),
+        P(s, "lie down, looking at the ground", on_front, "dev21"),
+        P(s, "lie flat with your face toward the floor", on_front, "dev21"),
+        P(s, "rest flat on your spine", on_back, "dev21"),
+        P(s, "lie prone on the mat", on_front, "dev21"),
+        P(w, "lie down gazing up", on_back, "heldout28"),
+        P(w, "lie flat, eyes to the sky", on_back, "heldout28"),
+        P(w, "lie down looking at the floor", on_front, "heldout28"),
+        P(w, "lie there with your face towards the ground", on_front, "heldout28"),
+        P(w, "lie supine and relax", on_back, "heldout28"),
+        P(w, "lie chest down", on_front, "heldout28"),
+        P(s, "lie there looking skyward", on_back, "heldout28"),
+        P(s, "lie back, eyes toward the ceiling", on_back, "heldout28"),
+        P(s, "lie flat, staring at the ground", on_front, "heldout28"),
+        P(s, "lie down and look at the floor", on_front, "heldout28"),
+        P(s, "lie face up on the floor", on_back, "heldout28"),
+        P(s, "lie down tummy to the floor", on_front, "heldout28"),
     ]
 
 
