@@ -181,7 +181,8 @@ def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(
                                              BehaviourConfig())
     assert library.clip_labels[0][0] == "lying_back" and library.clip_labels[1][0] == "lying_front"
     for prompt, clip in (("lie face up and relax", 0), ("lie down with your chest on the ground", 1),
-                         ("rest flat on your stomach", 1), ("lie supine", 0)):
+                         ("rest flat on your stomach", 1), ("lie supine", 0), ("lie down face to the sky", 0),
+                         ("lie looking at the ceiling", 0), ("lie with your gaze at the floor", 1)):
         found = library.match(text.encode([prompt])[0], sides=named(prompt))
         assert found.clips.tolist() == [clip], prompt
         side = ("lying_back",) if clip == 0 else ("lying_front",)

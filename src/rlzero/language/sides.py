@@ -21,6 +21,8 @@ _FORWARD = ("slow_forward", "walk_forward", "run_forward", "crawl_forward", "fli
 _BACKWARD = tuple(label.replace("forward", "backward") for label in _FORWARD)
 _LYING = ("lying", "lying_back", "lying_front", "lying_side")
 _POSTURES = ("standing", "one_leg", "crouching", "bent_over", "kneeling", "sitting") + _LYING
+_LOOKING = r"(?:face|faces|facing|looking|look|looks|gaze|gazing|staring|eyes)"
+_TOWARDS = r"(?:to|at|toward|towards)"
 
 
 @dataclass(frozen=True)
@@ -46,9 +48,11 @@ def _group(family: tuple[str, ...], *sides: tuple[str, tuple[str, ...]], unless:
 #: the groups; their words are regular expressions matched as whole words of the lower-cased prompt
 GROUPS: tuple[Group, ...] = (
     _group(_LYING,
-           (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first", ("lying_front",)),
+           (r"belly|stomach|tummy|chest|prone|front|face[- ]?down|face first"
+            rf"|{_LOOKING} (?:down|downwards?|{_TOWARDS} the (?:floor|ground))", ("lying_front",)),
            (r"on(?:to)? (?:your|its|the|his|her) back|spine|supine|face[- ]?up"
-            r"|facing (?:up|upwards?|the sky|the ceiling)|belly[- ]up", ("lying_back",))),
+            r"|facing (?:up|upwards?|the sky|the ceiling)|belly[- ]up"
+            rf"|{_LOOKING} (?:up|upwards?|skywards?|{_TOWARDS} the (?:sky|ceiling))", ("lying_back",))),
     _group(_FORWARD + _BACKWARD,
            (r"forwards?|ahead|onwards?", _FORWARD),
            (r"backwards?|reverse|retreat\w*|rearwards?|back (?:up|off|away)|back ?flip", _BACKWARD)),
