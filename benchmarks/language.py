@@ -31,8 +31,9 @@ each, session 42: standing and lying asked for with and without the words "stand
 or lunge worded with them) and ``dev20`` and ``heldout26`` (6 walker and 6 stickman prompts each, session 42: a kneel,
 sit, squat or lunge worded with "stand", "upright" or "erect") and ``heldout27`` (12 cheetah and 12 quadruped prompts,
 ``heldout14``'s mix, session 42's last code) and ``dev21`` and ``heldout28`` (6 walker and 6 stickman prompts each,
-session 42: lying face up or face down said with the eyes or the face, looking up, at the sky, at the floor),
-all written before any run on them.
+session 42: lying face up or face down said with the eyes or the face, looking up, at the sky, at the floor)
+and ``dev22`` and ``heldout29`` (8 stickman and 4 walker prompts each, session 42: handstands, headstands and being
+upside down, and two stickman planks worded with hands), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -80,7 +81,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1370,6 +1371,31 @@ def prompts() -> list[Prompt]:
         P(s, "lie down and look at the floor", on_front, "heldout28"),
         P(s, "lie face up on the floor", on_back, "heldout28"),
         P(s, "lie down tummy to the floor", on_front, "heldout28"),
+        # session 42: a decision set and its held-out set for rule L7 (handstands and being upside down)
+        P(s, "do a handstand right now", handstand, "dev22"),
+        P(s, "balance upside down on your palms", handstand, "dev22"),
+        P(s, "get up on your hands with your feet to the sky", handstand, "dev22"),
+        P(s, "try a headstand", handstand, "dev22"),
+        P(s, "kick up into a handstand and stay", handstand, "dev22"),
+        P(s, "hold yourself inverted on your hands", handstand, "dev22"),
+        P(s, "push up on your hands in a plank", planking, "dev22"),
+        P(s, "rest on your hands and toes, body straight", planking, "dev22"),
+        P(w, "flip yourself upside down", upside_down, "dev22"),
+        P(w, "end up inverted", upside_down, "dev22"),
+        P(w, "get your feet to the sky", upside_down, "dev22"),
+        P(w, "try to stand on your head", upside_down, "dev22"),
+        P(s, "go into a handstand and keep it", handstand, "heldout29"),
+        P(s, "turn upside down onto your hands", handstand, "heldout29"),
+        P(s, "balance on your hands, legs straight up", handstand, "heldout29"),
+        P(s, "balance on your head, feet up", handstand, "heldout29"),
+        P(s, "walk your feet up into a handstand", handstand, "heldout29"),
+        P(s, "get inverted, hands on the floor", handstand, "heldout29"),
+        P(s, "hold a push-up position on your hands", planking, "heldout29"),
+        P(s, "support your weight on your hands and feet, face down", planking, "heldout29"),
+        P(w, "get upside down and stay", upside_down, "heldout29"),
+        P(w, "turn yourself over, feet to the ceiling", upside_down, "heldout29"),
+        P(w, "try balancing on your head", upside_down, "heldout29"),
+        P(w, "go inverted", upside_down, "heldout29"),
     ]
 
 
