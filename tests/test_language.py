@@ -250,6 +250,22 @@ def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(
     assert library.match(text.encode([prompt])[0], sides=named("stand upright")).clips.tolist() == [1]
 
 
+def test_a_handstand_keeps_to_upside_down_clips_but_a_plank_on_the_hands_does_not(text):
+    """"Stand on your hands" is nearest "stand up, raise a hand" and names the standing side too: the inverted
+    group, before the posture group, narrows first, and the standing side then finds no clip left to keep."""
+    captions = ["stand up, raise a hand", "upside down, raise a hand", "holding a plank"]
+    library = CaptionLibrary("stickman", "behaviours", captions, text.encode(captions),
+                             [np.array([i], np.int32) for i in range(3)],
+                             [["standing", "arm_up"], ["upside_down", "arm_up"], ["plank"]],
+                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
+                             np.zeros((3, 4), np.float32), {})
+    for prompt in ("stand on your hands", "get into a handstand"):
+        embedded = text.encode([prompt])[0]
+        assert library.match(embedded).clips.tolist() == [0], prompt  # the embedding alone stands
+        assert library.match(embedded, sides=named(prompt)).clips.tolist() == [1], prompt
+    assert named("push up on your hands in a plank") == [] and named("crawl on your hands and knees") == []
+
+
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):
     library, _, _ = _library(text)  # two clips stand, one lies on its back: nothing walks
     absent = library.absent_phrases()

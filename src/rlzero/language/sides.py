@@ -1,5 +1,6 @@
 """Which side of a group a prompt names, read from its words: the side the body lies on, the way it travels,
-how many feet a quadruped stands on, how many arms are raised, and whether it stands or lies.
+how many feet a quadruped stands on, how many arms are raised, whether it is upside down, and whether it stands
+or lies.
 
 A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
 face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
@@ -21,6 +22,7 @@ _FORWARD = ("slow_forward", "walk_forward", "run_forward", "crawl_forward", "fli
 _BACKWARD = tuple(label.replace("forward", "backward") for label in _FORWARD)
 _LYING = ("lying", "lying_back", "lying_front", "lying_side")
 _POSTURES = ("standing", "one_leg", "crouching", "bent_over", "kneeling", "sitting") + _LYING
+_INVERTED = ("upside_down", "on_back_upside_down")
 _LOOKING = r"(?:face|faces|facing|looking|look|looks|gaze|gazing|staring|eyes)"
 _TOWARDS = r"(?:to|at|toward|towards)"
 
@@ -35,7 +37,7 @@ class Side:
 
 @dataclass(frozen=True)
 class Group:
-    """Sides (two or more), each with the words naming it; ``unless``: words after which the group names none."""
+    """Sides (one or more), each with the words naming it; ``unless``: words after which the group names none."""
 
     sides: tuple[tuple[str, Side], ...]
     unless: str = ""
@@ -64,6 +66,11 @@ GROUPS: tuple[Group, ...] = (
            (r"(?<!on )(?<!onto )both|two|arms|(?<!on )(?<!onto )(?<!on your )(?<!onto your )"
             r"(?<!on both )(?<!onto both )(?<!on its )hands", ("arms_up",)),
            (r"one|single|a hand|an arm|either", ("arm_up",))),
+    _group(_POSTURES + _INVERTED,  # one side: a handstand or a headstand is not a stand
+           (r"handstands?|hand-stands?|headstands?|head-stands?|upside[- ]down|inverted"
+            r"|on(?:to)? (?:your|its|both|two) hands|on(?:to)? (?:your|its) head"
+            r"|feet (?:to|in|toward|towards|at) the (?:sky|air|ceiling)", _INVERTED),
+           unless=r"plank|planks|push[- ]?ups?|press[- ]?ups?|crawl|crawls|crawling|knees?"),
     _group(_POSTURES,  # on its feet or lying down: last, so that the groups above narrow first
            (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
             ("standing", "one_leg")),
