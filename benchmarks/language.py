@@ -33,7 +33,9 @@ sit, squat or lunge worded with "stand", "upright" or "erect") and ``heldout27``
 ``heldout14``'s mix, session 42's last code) and ``dev21`` and ``heldout28`` (6 walker and 6 stickman prompts each,
 session 42: lying face up or face down said with the eyes or the face, looking up, at the sky, at the floor)
 and ``dev22`` and ``heldout29`` (8 stickman and 4 walker prompts each, session 42: handstands, headstands and being
-upside down, and two stickman planks worded with hands), all written before any run on them.
+upside down, and two stickman planks worded with hands) and ``dev23`` and ``heldout30`` (6 walker and 6 stickman
+prompts each, session 42: sit, kneel and squat, two a domain also worded upright), all written before any run on
+them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -81,7 +83,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29")
+          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1396,6 +1398,31 @@ def prompts() -> list[Prompt]:
         P(w, "turn yourself over, feet to the ceiling", upside_down, "heldout29"),
         P(w, "try balancing on your head", upside_down, "heldout29"),
         P(w, "go inverted", upside_down, "heldout29"),
+        # session 42: a decision set and its held-out set for rule L8 (sit, kneel and squat words)
+        P(w, "have a sit on the ground", sitting, "dev23"),
+        P(w, "park yourself on your bottom", sitting, "dev23"),
+        P(w, "drop onto your knees and hold", kneeling, "dev23"),
+        P(w, "squat low and keep it", squatting, "dev23"),
+        P(w, "kneel upright, back straight", kneeling, "dev23"),
+        P(w, "sit tall with an upright back", sitting, "dev23"),
+        P(s, "sit flat on your behind", sitting, "dev23"),
+        P(s, "be seated on the floor", sitting, "dev23"),
+        P(s, "kneel on both knees and rest", kneeling, "dev23"),
+        P(s, "crouch down low and stay there", squatting, "dev23"),
+        P(s, "kneel tall and upright", kneeling, "dev23"),
+        P(s, "sit with an erect back", sitting, "dev23"),
+        P(w, "sit on your rear end", sitting, "heldout30"),
+        P(w, "settle into a seated position", sitting, "heldout30"),
+        P(w, "go down onto your knees and wait", kneeling, "heldout30"),
+        P(w, "crouch down and hold still", squatting, "heldout30"),
+        P(w, "kneel with your chest upright", kneeling, "heldout30"),
+        P(w, "sit upright on your bottom", sitting, "heldout30"),
+        P(s, "sit on your backside and relax", sitting, "heldout30"),
+        P(s, "stay seated on the ground", sitting, "heldout30"),
+        P(s, "kneel down where you are", kneeling, "heldout30"),
+        P(s, "squat down as low as you can", squatting, "heldout30"),
+        P(s, "kneel and hold your torso upright", kneeling, "heldout30"),
+        P(s, "sit erect on the floor", sitting, "heldout30"),
     ]
 
 
