@@ -239,11 +239,12 @@ def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(
                              np.zeros((5, 18), np.float32), np.eye(5, dtype=np.float32),
                              np.zeros((5, 5), np.float32), {})
     for prompt, clip, without in (("stand on your feet and stay", 1, 0), ("get to your feet and stay there", 1, 0),
-                                  ("lie on the ground and relax", 0, 3)):
+                                  ("lie on the ground and relax", 0, 3), ("sit with your feet spread", 3, 0),
+                                  ("rest on your bottom with your feet apart", 3, 0)):
         embedded = text.encode([prompt])[0]
         assert library.match(embedded).clips[0] == without, prompt  # the embedding alone is wrong
         assert library.match(embedded, sides=named(prompt)).clips.tolist() == [clip], prompt
-    # upright words that describe another posture name no side: a kneel stays a kneel
+    # a kneel worded upright names two sides, so none; a lunge is no posture the group holds, so it names none either
     assert named("kneel upright on the floor") == [] and named("stand in a deep lunge") == []
     prompt = "kneel upright on the floor"
     assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [4]
@@ -263,7 +264,8 @@ def test_a_handstand_keeps_to_upside_down_clips_but_a_plank_on_the_hands_does_no
         embedded = text.encode([prompt])[0]
         assert library.match(embedded).clips.tolist() == [0], prompt  # the embedding alone stands
         assert library.match(embedded, sides=named(prompt)).clips.tolist() == [1], prompt
-    assert named("push up on your hands in a plank") == [] and named("crawl on your hands and knees") == []
+    for prompt in ("push up on your hands in a plank", "crawl on your hands and knees"):
+        assert not [side for side in named(prompt) if "upside_down" in side.labels], prompt
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):

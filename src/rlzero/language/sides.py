@@ -75,9 +75,11 @@ GROUPS: tuple[Group, ...] = (
            (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
             ("standing", "one_leg")),
            (r"lie|lies|lying|lay|laying", _LYING),
-           # "kneel upright", "stand in a lunge": the upright words describe another posture
-           unless=r"kneel|kneels|kneeling|knees?|sit|sits|sitting|seated|squat|squats|squatting|crouch|crouches"
-                  r"|crouching|lunge|lunges|lunging|bend|bends|bending|bent|lean|leans|leaning"),
+           (r"sit|sits|sitting|seated|sat|(?:your|its) (?:backside|bottom|rear|behind|bum)", ("sitting",)),
+           (r"kneel|kneels|kneeling|knees?", ("kneeling",)),
+           (r"squat|squats|squatting|crouch|crouches|crouching|hunker|hunkers|hunched", ("crouching",)),
+           # "stand in a lunge", "bend over": the upright words describe a posture no side names
+           unless=r"lunge|lunges|lunging|bend|bends|bending|bent|lean|leans|leaning"),
 )
 
 
