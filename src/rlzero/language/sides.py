@@ -1,6 +1,6 @@
 """Which side of a group a prompt names, read from its words: the side the body lies on, the way it travels,
-how many feet a quadruped stands on, how many arms are raised, whether it is upside down, and whether it stands
-or lies.
+how many feet a quadruped stands on, how many arms are raised, whether it is upside down, and which posture it
+holds (standing, lying, sitting, kneeling, crouching).
 
 A sentence embedding hears opposites and counts as neighbours: MiniLM puts "lie face up and relax" nearest "lying
 face down" (0.77), above every caption of lying on the back, "shuffle in reverse" nearest "flipping forwards",
@@ -71,7 +71,7 @@ GROUPS: tuple[Group, ...] = (
             r"|on(?:to)? (?:your|its|both|two) hands|on(?:to)? (?:your|its) head"
             r"|feet (?:to|in|toward|towards|at) the (?:sky|air|ceiling)", _INVERTED),
            unless=r"plank|planks|push[- ]?ups?|press[- ]?ups?|crawl|crawls|crawling|knees?"),
-    _group(_POSTURES,  # on its feet or lying down: last, so that the groups above narrow first
+    _group(_POSTURES,  # standing, lying, sitting, kneeling or crouching: last, so the groups above narrow first
            (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
             ("standing", "one_leg")),
            (r"lie|lies|lying|lay|laying", _LYING),
