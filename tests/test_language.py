@@ -165,6 +165,15 @@ def test_a_prompt_finds_the_clip_it_describes(text, tmp_path):
     np.testing.assert_allclose(loaded.mean_b, library.mean_b)
 
 
+def _one_caption_a_clip(text: TextEncoder, domain: str, captions: list[str],
+                        labels: list[list[str]]) -> CaptionLibrary:
+    """A behaviours library whose clip i holds caption i alone and the labels given: what a match reads."""
+    n = len(captions)
+    return CaptionLibrary(domain, "behaviours", captions, text.encode(captions),
+                          [np.array([i], np.int32) for i in range(n)], labels, np.zeros((n, 18), np.float32),
+                          np.eye(n, max(n, 4), dtype=np.float32), np.zeros((n, max(n, 4)), np.float32), {})
+
+
 def test_the_side_a_prompt_names_keeps_a_lying_or_travelling_match_to_that_side(text):
     lying = ["lying", "lying_back", "lying_front", "lying_side"]
     assert [sorted(s.labels) for s in named("Lie face UP and relax")] == [["lying_back"], lying]
@@ -200,10 +209,7 @@ def test_a_quadruped_prompt_that_counts_its_feet_keeps_to_clips_standing_on_that
     assert named("stand on two feet and lift the other two")[0].labels == {"two_legs"}
     assert not [s for s in named("two legs up, three down") if "two_legs" in s.family]  # two counts: no side
     captions = ["standing on three legs", "standing upright", "standing on only two feet"]
-    library = CaptionLibrary("quadruped", "behaviours", captions, text.encode(captions),
-                             [np.array([i], np.int32) for i in range(3)], [["three_legs"], ["standing"], ["two_legs"]],
-                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
-                             np.zeros((3, 4), np.float32), {})
+    library = _one_caption_a_clip(text, "quadruped", captions, [["three_legs"], ["standing"], ["two_legs"]])
     for prompt, clip in (("stand upright on four legs", 1), ("stand with every foot on the ground", 1),
                          ("hold up two of your legs", 2), ("stand on three legs", 0),
                          ("stand upright with two feet up", 2)):  # the feet count narrows before "upright" does
@@ -219,11 +225,8 @@ def test_both_hands_keep_a_raised_arm_match_to_clips_raising_both_but_hands_that
     assert any("arms_up" in s.labels for s in named("raise both hands high"))
     assert not any("arms_up" in s.labels for s in named("balance upside down on both hands"))
     captions = ["raise a hand", "raise your arms", "upside down, raise a hand"]
-    library = CaptionLibrary("stickman", "behaviours", captions, text.encode(captions),
-                             [np.array([i], np.int32) for i in range(3)],
-                             [["standing", "arm_up"], ["standing", "arms_up"], ["upside_down", "arm_up"]],
-                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
-                             np.zeros((3, 4), np.float32), {})
+    library = _one_caption_a_clip(text, "stickman", captions,
+                                  [["standing", "arm_up"], ["standing", "arms_up"], ["upside_down", "arm_up"]])
     for prompt, clip in (("raise both hands high", 1), ("put your hands high up", 1),
                          ("balance upside down on both hands", 2)):
         assert library.match(text.encode([prompt])[0], sides=named(prompt)).clips.tolist() == [clip], prompt
@@ -233,11 +236,8 @@ def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(
     """MiniLM hears the feet of "feet spread far apart" and the "feet on the ground" of a bent-over clip."""
     captions = ["lie down on your back, feet spread far apart", "standing upright",
                 "leaning far over with the feet on the ground", "sit down", "kneel on the ground"]
-    library = CaptionLibrary("walker", "behaviours", captions, text.encode(captions),
-                             [np.array([i], np.int32) for i in range(5)],
-                             [["lying_back", "legs_apart"], ["standing"], ["bent_over"], ["sitting"], ["kneeling"]],
-                             np.zeros((5, 18), np.float32), np.eye(5, dtype=np.float32),
-                             np.zeros((5, 5), np.float32), {})
+    library = _one_caption_a_clip(text, "walker", captions, [["lying_back", "legs_apart"], ["standing"], ["bent_over"],
+                                                             ["sitting"], ["kneeling"]])
     for prompt, clip, without in (("stand on your feet and stay", 1, 0), ("get to your feet and stay there", 1, 0),
                                   ("lie on the ground and relax", 0, 3), ("sit with your feet spread", 3, 0),
                                   ("rest on your bottom with your feet apart", 3, 0)):
@@ -255,11 +255,8 @@ def test_a_handstand_keeps_to_upside_down_clips_but_a_plank_on_the_hands_does_no
     """"Stand on your hands" is nearest "stand up, raise a hand" and names the standing side too: the inverted
     group, before the posture group, narrows first, and the standing side then finds no clip left to keep."""
     captions = ["stand up, raise a hand", "upside down, raise a hand", "holding a plank"]
-    library = CaptionLibrary("stickman", "behaviours", captions, text.encode(captions),
-                             [np.array([i], np.int32) for i in range(3)],
-                             [["standing", "arm_up"], ["upside_down", "arm_up"], ["plank"]],
-                             np.zeros((3, 18), np.float32), np.eye(3, 4, dtype=np.float32),
-                             np.zeros((3, 4), np.float32), {})
+    library = _one_caption_a_clip(text, "stickman", captions, [["standing", "arm_up"], ["upside_down", "arm_up"],
+                                                               ["plank"]])
     for prompt in ("stand on your hands", "get into a handstand"):
         embedded = text.encode([prompt])[0]
         assert library.match(embedded).clips.tolist() == [0], prompt  # the embedding alone stands
