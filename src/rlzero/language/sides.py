@@ -69,7 +69,7 @@ GROUPS: tuple[Group, ...] = (
     _group(_POSTURES + _INVERTED,  # one side: a handstand or a headstand is not a stand
            (r"handstands?|hand-stands?|headstands?|head-stands?|upside[- ]down|inverted"
             r"|on(?:to)? (?:your|its|both|two) hands|on(?:to)? (?:your|its) head"
-            r"|feet (?:to|in|toward|towards|at) the (?:sky|air|ceiling)", _INVERTED),
+            rf"|feet (?:in|{_TOWARDS}) the (?:sky|air|ceiling)", _INVERTED),
            unless=r"plank|planks|push[- ]?ups?|press[- ]?ups?|crawl|crawls|crawling|knees?"),
     _group(_POSTURES,  # standing, lying, sitting, kneeling or crouching: last, so the groups above narrow first
            (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
