@@ -349,6 +349,27 @@ def test_of_equally_captioned_clips_the_pool_takes_those_more_resets_agreed_on_f
     assert regrown.resets().tolist() == [1, 1, 1, 2] and regrown.meta["kept"]["resets"] == [[3, 1], [1, 2]]
 
 
+def test_check_rollouts_count_each_caption_and_a_prompt_replays_the_steadiest_match(text, tmp_path):
+    """Clips 0 and 2 stand from their reset; from two more, clip 2 lies on its back once: 'stand' replays clip 0."""
+    library, _, states = _library(text)
+    prompt = text.encode(["get up and stand"])[0]
+    assert library.match(prompt).clips.tolist() == [0, 2] and library.match(prompt).steadiest.tolist() == [0, 2]
+    runs = [Behaviours(library.source_z, np.stack([np.repeat(p[None], 11, 0) for p in poses]), states)
+            for poses in ((STANDING, ON_BACK, ON_BACK), (STANDING, ON_BACK, STANDING))]
+    checked = library.with_checks(runs, [1, 2])
+    assert [c.tolist() for c in checked.clip_captions] == [c.tolist() for c in library.clip_captions]  # no filter
+    found = checked.match(prompt)
+    assert found.clips.tolist() == [0, 2] and found.steady.tolist() == [2, 1] and found.steadiest.tolist() == [0]
+    on_back = checked.captions.index("lying on its back")
+    assert checked.caption_checks[1][checked.clip_captions[1].tolist().index(on_back)] == 2
+    checked.save(tmp_path / "lib")
+    again = CaptionLibrary.load(tmp_path / "lib")
+    assert again.meta["checks"]["resets"] == [1, 2]
+    assert [c.tolist() for c in again.caption_checks] == [c.tolist() for c in checked.caption_checks]
+    with pytest.raises(ValueError, match="library's z's"):
+        library.with_checks([replace(runs[0], z=runs[0].z[::-1].copy())], [1])
+
+
 def test_behaviour_rollouts_reuse_the_chunks_of_a_shorter_list_and_refuse_other_zs(tmp_path):
     model = FBModel(FBConfig(obs_dim=24, action_dim=6, z_dim=4, f_hidden=8, b_hidden=8, actor_hidden=8),
                     "walker").eval()

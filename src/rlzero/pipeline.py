@@ -357,7 +357,8 @@ class RLZero:
         """A policy for a text prompt.
 
         ``route="behaviours"`` (default, offline): the z whose own rollout is captioned nearest the prompt;
-        where several are about as near, the most typical of them (:meth:`CaptionLibrary.typical`).
+        where several are about as near, the most typical (:meth:`CaptionLibrary.typical`) of those whose
+        caption the library's check rollouts earned most often (:attr:`Match.steadiest`).
         ``route="captions"``: the nearest captioned clips of the grounding set stand in for the imagined
         clip, and their states are imitated like a projected video's. ``route="mapper"``: the prompt's
         embedding mapped to z. ``Result.imagined`` holds frames of the matched clips, rendered from their
@@ -433,9 +434,10 @@ class RLZero:
         if route == "mapper":
             policy, chosen = Policy(self.model, self.mapper().infer(embedding)), {"method": "mapper"}
         elif route == "behaviours":
-            clip = library.typical(found.clips)
+            clip = library.typical(found.steadiest)
             policy = Policy(self.model, library.source_z[clip])
-            chosen = {"method": "replay", "rollout": clip, "matched_rollouts": int(len(found.clips))}
+            chosen = {"method": "replay", "rollout": clip, "matched_rollouts": int(len(found.clips)),
+                      "steadiest_rollouts": int(len(found.steadiest))}
         else:
             policy, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start

@@ -46,15 +46,19 @@ def behaviour_z(grounding: GroundingSet, repertoire: Repertoire | None) -> np.nd
 
 def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder: Path, run: Path,
           mapper_steps: int = 3000, seed: int = 0, resets: int = 1, repertoire_folder: Path | None = None,
-          keep: Path | None = None) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
+          keep: Path | None = None, checks: int = 0) -> tuple[dict[str, CaptionLibrary], dict[str, float]]:
     """``resets`` > 1 rolls every behaviour z out from that many resets (seeds ``seed``, ``seed`` + 1, ...) and
     keeps the captions all of them earn (:meth:`CaptionLibrary.from_behaviours`). ``repertoire_folder`` adds
     that repertoire's proposed z's to the behaviours; it must have been made with this FB model. ``keep``: a
     behaviours library of the first z's of that list, whose clips are kept and recaptioned instead of rolled
     out again; only the z's after them are rolled out, and the kept clips that hold fewer than ``resets`` resets
-    from the resets they lack, keeping the captions those agree on too."""
+    from the resets they lack, keeping the captions those agree on too. ``checks``: every behaviour z rolled out
+    again from that many further resets (after the most any clip agreed on), counting per caption the rollouts
+    that earn it too (:meth:`CaptionLibrary.with_checks`)."""
     if resets < 1:
         raise ValueError(f"resets must be at least 1, got {resets}")
+    if checks < 0:
+        raise ValueError(f"checks must be 0 or more, got {checks}")
     grounding = GroundingSet.load(grounding_folder, expected_domain=domain)
     meta = json.loads((Path(grounding_folder) / META_FILE).read_text())
     model = FBModel.load(model_dir, expected_domain=domain)
@@ -79,8 +83,13 @@ def build(domain: str, folder: str | Path, *, model_dir: Path, grounding_folder:
             if len(lack):
                 kept_also.append((lack, roll_out_behaviours(model, z[lack], Path(run) / f"reset-{seed + r}-kept",
                                                             BehaviourConfig(seed=seed + r))))
-    libraries["behaviours"] = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:],
-                                                             kept=kept, kept_also=kept_also)
+    behaviours = CaptionLibrary.from_behaviours(domain, runs[0], model, encoder, cfg, also=runs[1:], kept=kept,
+                                                kept_also=kept_also)
+    if checks:
+        seeds = [seed + int(behaviours.resets().max()) + j for j in range(checks)]
+        behaviours = behaviours.with_checks([roll_out_behaviours(model, z, Path(run) / f"reset-{s}",
+                                                                 BehaviourConfig(seed=s)) for s in seeds], seeds)
+    libraries["behaviours"] = behaviours
     if repertoire is not None:
         libraries["behaviours"].meta["repertoire"] = {"sha256": file_sha256(Path(repertoire_folder) / TABLE_FILE),
                                                       "z": len(z) - BEHAVIOURS}

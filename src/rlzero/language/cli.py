@@ -21,6 +21,8 @@ def caption(
     with_repertoire: bool = typer.Option(False, help="also roll out and caption the z's of the domain's repertoire"),
     keep: Path = typer.Option(None, help="a behaviours library of the first z's (e.g. the committed one): its clips "
                               "are kept and recaptioned, only the z's after them are rolled out"),
+    checks: int = typer.Option(0, help="further resets every behaviour z is rolled out from to count, per caption, "
+                               "the starts it is seen doing it from; a prompt replays the steadiest of its matches"),
 ) -> None:
     """Caption the grounding set's clips and z rollouts from resets, embed the captions offline, train the mapper."""
     import torch
@@ -34,6 +36,8 @@ def caption(
         fail("--mapper-steps must be 0 or more")
     if resets < 1:
         fail("--resets must be at least 1")
+    if checks < 0:
+        fail("--checks must be 0 or more")
     if with_repertoire and not (repertoire_dir(domain) / "repertoire.json").exists():
         fail(f"--with-repertoire: no repertoire for {domain} at {repertoire_dir(domain)}; make one with "
              f"`rlzero repertoire --domain {domain} --publish`")
@@ -47,7 +51,7 @@ def caption(
         libraries, stats = build(domain, folder, model_dir=bfm_dir(domain), grounding_folder=grounding_dir(domain),
                                  run=run or Path("runs/behaviours") / domain, mapper_steps=mapper_steps, seed=seed,
                                  resets=resets, repertoire_folder=repertoire_dir(domain) if with_repertoire else None,
-                                 keep=keep)
+                                 keep=keep, checks=checks)
     except (RuntimeError, ValueError, OSError) as exc:
         fail(str(exc))
     for kind, library in libraries.items():

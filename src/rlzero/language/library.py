@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -94,10 +94,19 @@ class Match:
     nearest: list[tuple[str, float]]  # the best captions and their cosines
     missing: tuple[str, float] | None = None  # a phrasing no clip earned, nearer the prompt than every caption
     kept_to: tuple[tuple[str, ...], ...] = ()  # the sides (their labels) the prompt's words kept the match to
+    steady: np.ndarray | None = None  # per clip in ``clips``: check rollouts that earned the caption it matched by
 
     @property
     def best(self) -> float:
         return float(self.scores.max())
+
+    @property
+    def steadiest(self) -> np.ndarray:
+        """The pooled clips whose matched caption the most check rollouts earned: the ones seen doing what the
+        prompt asks from the most starts (all of them where the library holds no checks)."""
+        if self.steady is None:
+            return self.clips
+        return self.clips[self.steady == self.steady.max()]
 
     def warning(self) -> str | None:
         near = "; ".join(f"\"{c}\" ({s:.2f})" for c, s in self.nearest[:3])
@@ -133,6 +142,7 @@ class CaptionLibrary:
     clip_rows: list[np.ndarray] | None = None  # grounding: the clip's grounding rows
     shown: np.ndarray | None = None  # behaviours: [clips, SHOWN, nq] joint positions
     shown_states: np.ndarray | None = None  # behaviours: [clips, SHOWN, state_dim] the states there
+    caption_checks: list[np.ndarray] | None = None  # behaviours: per caption of each clip, check rollouts earning it
 
     @classmethod
     def _captioned(cls, domain: str, kind: str, clips: list[Clip], encoder: TextEncoder, mean_b: np.ndarray,
@@ -231,6 +241,28 @@ class CaptionLibrary:
             out.append([self.captions[i] for i in ids if self.captions[i] in now])
         return out
 
+    def with_checks(self, checks: Sequence[Behaviours], resets: Sequence[int]) -> CaptionLibrary:
+        """The library with each caption of each clip counted in ``checks``: its z's rolled out again from the
+        reset seeds ``resets``. Checks filter no caption (the agreeing resets did that); they rank the clips a
+        prompt pools, since a clip captioned alike from two starts may still do something else from a third (of
+        the walker's six clips pooled for "stand up", the typical one stood from 2 of 10 fresh starts, another
+        from 8)."""
+        if self.kind != "behaviours":
+            raise ValueError(f"only a behaviours library's clips can be checked, not a {self.kind} library's")
+        for run in checks:
+            if len(run.z) != len(self.source_z) or not np.array_equal(run.z.astype(np.float16),
+                                                                       self.source_z.astype(np.float16)):
+                raise ValueError("check rollouts must be of the library's z's, in its order")
+        dt = control_dt(self.domain) * self.meta["behaviours"]["stride"]
+        earned = [[set(describe.captions(self.domain, Clip.of(frames(self.domain, q), dt))) for q in run.qpos]
+                  for run in checks]
+        counts = [np.array([sum(self.captions[i] in run[c] for run in earned) for i in ids], np.uint8)
+                  for c, ids in enumerate(self.clip_captions)]
+        meta = {**self.meta, "checks": {"resets": [int(r) for r in resets],
+                                        "source": "the clips' z's rolled out again from these resets; each caption "
+                                                  "counts the rollouts that earned it too"}}
+        return replace(self, meta=meta, caption_checks=counts)
+
     def save(self, folder: str | Path) -> Path:
         caps, cap_off = _csr([c.tolist() for c in self.clip_captions])
         labs, lab_off = _csr([[LABELS.index(x) for x in ls] for ls in self.clip_labels])
@@ -239,6 +271,8 @@ class CaptionLibrary:
                    "source_z": self.source_z.astype(np.float16)}
         if self.clip_rows is not None:
             tensors["rows"], tensors["row_offsets"] = _csr([r.tolist() for r in self.clip_rows])
+        if self.caption_checks is not None:
+            tensors["caption_checks"] = np.concatenate([np.zeros(0, np.uint8), *self.caption_checks])
         if self.shown is not None:
             tensors["shown"] = self.shown.astype(np.float16)
             tensors["shown_states"] = self.shown_states.astype(np.float16)
@@ -266,11 +300,15 @@ class CaptionLibrary:
             return [flat[a:b] for a, b in zip(off[:-1], off[1:])]
 
         labels = [[meta["labels"][i] for i in ids] for ids in split("labels")]
+        offsets = t["caption_offsets"]
+        checks = None if "caption_checks" not in t else \
+            [t["caption_checks"][a:b] for a, b in zip(offsets[:-1], offsets[1:])]
         return cls(meta["domain"], meta["kind"], meta["captions"], t["embeddings"].astype(np.float32),
                    split("captions"), labels, t["features"], t["mean_b"], t["source_z"].astype(np.float32), meta,
                    clip_rows=split("rows") if "rows" in t else None,
                    shown=t["shown"].astype(np.float32) if "shown" in t else None,
-                   shown_states=t["shown_states"].astype(np.float32) if "shown_states" in t else None)
+                   shown_states=t["shown_states"].astype(np.float32) if "shown_states" in t else None,
+                   caption_checks=checks)
 
     def resets(self) -> np.ndarray:
         """Per clip, how many rollouts its captions were agreed on. The kept clips' counts are stored as runs
@@ -299,7 +337,8 @@ class CaptionLibrary:
         family (it lies, travels, stands, raises an arm or holds a posture), the match is made again over the
         clips of the named side, if any (each group narrows what the ones before it left).
         ``absent``: :meth:`absent_phrases` and their embeddings; where one is nearer the prompt than every
-        caption (and near enough to be what it asks for), the match says so."""
+        caption (and near enough to be what it asks for), the match says so. With checks (:meth:`with_checks`),
+        each pooled clip's ``steady`` counts the check rollouts that earned its caption nearest the prompt."""
         prompt = np.asarray(prompt, np.float32)
         cos = self.embeddings @ prompt
         per_clip = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
@@ -325,7 +364,10 @@ class CaptionLibrary:
             far = embedded @ prompt
             if far.max() > max(scores.max(), UNKNOWN_PROMPT):
                 missing = (phrases[int(np.argmax(far))], float(far.max()))
-        return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing, tuple(kept_to))
+        steady = None if self.caption_checks is None else \
+            np.array([int(self.caption_checks[c][np.argmax(cos[self.clip_captions[c]])]) for c in chosen])
+        return Match(chosen, scores, [(self.captions[i], float(cos[i])) for i in best], missing, tuple(kept_to),
+                     steady)
 
     def typical(self, clips: np.ndarray) -> int:
         """The clip of ``clips`` whose behaviour is most like theirs together: the highest cosine between its
