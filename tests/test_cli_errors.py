@@ -57,6 +57,11 @@ def test_caption_keep_refuses_a_missing_library_and_one_of_other_zs_before_any_w
     assert "other z's than the first 1824" in err and not (tmp_path / "run").exists()
 
 
+def test_caption_refuses_a_negative_number_of_check_resets_before_any_work(tmp_path):
+    err = _run("caption", "--domain", "walker", "--run", str(tmp_path / "run"), "--checks", "-1")
+    assert "--checks must be 0 or more" in err and not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", [["imitate", REFERENCE], ["prompt", "do lunges"], ["serve"]])
 def test_unknown_domain(command):
     err = _run(*command, "--domain", "humanoidx")
