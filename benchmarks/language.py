@@ -35,8 +35,8 @@ session 42: lying face up or face down said with the eyes or the face, looking u
 and ``dev22`` and ``heldout29`` (8 stickman and 4 walker prompts each, session 42: handstands, headstands and being
 upside down, and two stickman planks worded with hands) and ``dev23`` and ``heldout30`` (6 walker and 6 stickman
 prompts each, session 42: sit, kneel and squat, two a domain also worded upright) and ``dev24`` and ``heldout31`` (12
-prompts a domain each, session 43: each domain's usual mix, for the closed form over the matched pool), all written
-before any run on them.
+prompts a domain each, session 43: each domain's usual mix, for the closed form over the matched pool) and
+``heldout32`` (12 cheetah prompts, session 43, heldout27's mix), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -85,7 +85,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
           "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31")
+          "dev24", "heldout31", "heldout32")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1523,6 +1523,19 @@ def prompts() -> list[Prompt]:
         P(q, "stay put and don't move", still(q), "heldout31"),
         P(q, "stand with only two feet touching the floor", two_legs, "heldout31"),
         P(q, "hold two legs up off the ground", two_legs, "heldout31"),
+        # session 43: a fresh held-out set for rule S2c (the cheetah's check rollouts), heldout27's mix
+        P(c, "gallop forward as hard as you can", running(c), "heldout32", "run"),
+        P(c, "take off at a sprint", running(c), "heldout32", "run"),
+        P(c, "trot forwards at an easy speed", cheetah_walking, "heldout32", "walk"),
+        P(c, "make your way forward calmly", cheetah_walking, "heldout32", "walk"),
+        P(c, "roll over until your back is on the ground", upside_down, "heldout32"),
+        P(c, "lie belly to the ceiling", upside_down, "heldout32"),
+        P(c, "stay entirely motionless", still(c), "heldout32"),
+        P(c, "keep perfectly still where you are", still(c), "heldout32"),
+        P(c, "lift your chest high off the floor", rearing, "heldout32"),
+        P(c, "raise your front legs up high", rearing, "heldout32"),
+        P(c, "inch your way backwards", backwards(c), "heldout32"),
+        P(c, "move in reverse at a gentle pace", backwards(c), "heldout32"),
     ]
 
 
