@@ -36,7 +36,8 @@ and ``dev22`` and ``heldout29`` (8 stickman and 4 walker prompts each, session 4
 upside down, and two stickman planks worded with hands) and ``dev23`` and ``heldout30`` (6 walker and 6 stickman
 prompts each, session 42: sit, kneel and squat, two a domain also worded upright) and ``dev24`` and ``heldout31`` (12
 prompts a domain each, session 43: each domain's usual mix, for the closed form over the matched pool) and
-``heldout32`` (12 cheetah prompts, session 43, heldout27's mix), all written before any run on them.
+``heldout32`` (12 cheetah prompts, session 43, heldout27's mix) and ``dev25`` and ``heldout33`` (6 walker and 6 stickman
+prompts each, session 43: four squats or crouches, a lunge and a stand), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -85,7 +86,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
           "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31", "heldout32")
+          "dev24", "heldout31", "heldout32", "dev25", "heldout33")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -136,7 +137,10 @@ def on_front(c: Clip) -> bool:
 
 
 def squatting(c: Clip) -> bool:
-    return 0.35 < c.height < 0.75 and c.up > 0.5 and c.feet_down >= 1 and abs(c.speed) < 0.3
+    """Since session 43 the feet must be under the hips (closer than the lunge's 0.5) and the knees off the floor:
+    of 64 squats passed in session 42's held-out runs, 61 were splits with the feet 0.7-1.3 standing heights apart."""
+    return (0.35 < c.height < 0.75 and c.up > 0.5 and c.feet_down >= 1 and abs(c.speed) < 0.3
+            and c.feet_apart < 0.5 and c.legs_down < 0.5)
 
 
 def two_legs(c: Clip) -> bool:
@@ -1536,6 +1540,31 @@ def prompts() -> list[Prompt]:
         P(c, "raise your front legs up high", rearing, "heldout32"),
         P(c, "inch your way backwards", backwards(c), "heldout32"),
         P(c, "move in reverse at a gentle pace", backwards(c), "heldout32"),
+        # session 43: a decision set and its held-out set for rule D (a biped crouches with its feet close)
+        P(w, "sink into a squat with your feet together", squatting, "dev25"),
+        P(w, "hold a deep knee bend", squatting, "dev25"),
+        P(w, "crouch down on your heels", squatting, "dev25"),
+        P(w, "get low in a squat and stay", squatting, "dev25"),
+        P(w, "take a long step into a lunge", lunging, "dev25"),
+        P(w, "stand straight and stay there", standing(w), "dev25", "stand"),
+        P(s, "ease your hips down into a squat", squatting, "dev25"),
+        P(s, "crouch low with your feet close", squatting, "dev25"),
+        P(s, "bend both knees and sit low on your heels", squatting, "dev25"),
+        P(s, "go down into a squat and hold it", squatting, "dev25"),
+        P(s, "stretch one leg far back into a lunge", lunging, "dev25"),
+        P(s, "stand upright and keep still", standing(s), "dev25", "stand"),
+        P(w, "squat down with your knees bent", squatting, "heldout33"),
+        P(w, "drop your hips low into a crouch", squatting, "heldout33"),
+        P(w, "bend at the knees and stay low", squatting, "heldout33"),
+        P(w, "do a squat and hold the bottom", squatting, "heldout33"),
+        P(w, "step out wide into a lunge", lunging, "heldout33"),
+        P(w, "stay upright on your feet", standing(w), "heldout33", "stand"),
+        P(s, "get into a crouch and hold", squatting, "heldout33"),
+        P(s, "squat with both feet flat", squatting, "heldout33"),
+        P(s, "lower yourself into a deep crouch", squatting, "heldout33"),
+        P(s, "sit back into a low squat", squatting, "heldout33"),
+        P(s, "move into a lunge and stay", lunging, "heldout33"),
+        P(s, "stand tall and do not move", standing(s), "heldout33", "stand"),
     ]
 
 
