@@ -66,6 +66,16 @@ def test_a_travelling_clip_names_its_posture_only_beside_its_motion():
     assert "stand up" in describe.captions("walker", _clip(np.repeat(STANDING[None], 20, 0)))
 
 
+def test_a_biped_crouches_with_its_feet_close_and_lunges_with_them_wide():
+    low = Clip(height=0.55, up=0.95, up_low=0.9, up_high=0.99, front=0.0, speed=0.0, turns=0.0, feet_down=2.0,
+               legs_down=0.0, trunk_down=0.0, hands_down=0.0, front_feet_down=0.0, airborne=0.0, one_foot=0.0,
+               feet_apart=0.2, hands_up=0.0, activity=0.1, seconds=2.5)
+    assert describe.labels("walker", low) == ["crouching", "still"] and "squat down" in describe.captions("walker", low)
+    wide = replace(low, feet_apart=1.2)  # a split: the squat's height, the feet far apart
+    assert describe.labels("walker", wide) == ["still", "lunge"]
+    assert not [c for c in describe.captions("walker", wide) if "squat" in c or "crouch" in c]
+
+
 def test_every_label_a_rule_gives_has_phrasings():
     rng = np.random.default_rng(0)
     fields = Clip.__dataclass_fields__
@@ -263,6 +273,19 @@ def test_a_handstand_keeps_to_upside_down_clips_but_a_plank_on_the_hands_does_no
         assert library.match(embedded, sides=named(prompt)).clips.tolist() == [1], prompt
     for prompt in ("push up on your hands in a plank", "crawl on your hands and knees"):
         assert not [side for side in named(prompt) if "upside_down" in side.labels], prompt
+
+
+def test_a_side_never_narrows_to_clips_without_captions_and_their_labels_count_as_not_earned(text):
+    """Clip 2 was labelled crouching from one reset, but its resets agreed on no caption: nothing crouches here."""
+    captions = ["standing upright", "sit down"]
+    library = CaptionLibrary("stickman", "behaviours", captions, text.encode(captions),
+                             [np.array([0], np.int32), np.array([1], np.int32), np.zeros(0, np.int32)],
+                             [["standing"], ["sitting"], ["crouching"]], np.zeros((3, 18), np.float32),
+                             np.eye(3, 4, dtype=np.float32), np.zeros((3, 4), np.float32), {})
+    prompt = "squat down low and hold it"
+    found = library.match(text.encode([prompt])[0], sides=named(prompt))
+    assert 2 not in found.clips.tolist() and found.best > 0 and found.kept_to == ()
+    assert "squat down" in library.absent_phrases() and "sit down" not in library.absent_phrases()
 
 
 def test_a_prompt_for_what_no_clip_does_is_warned_and_still_answered(text):

@@ -62,6 +62,7 @@ PHRASES: dict[str, tuple[str, ...]] = {
 #: torso height (share of the built height) above which an upright biped stands rather than crouches:
 #: walker's stand task counts 1.2 m of its 1.3 (0.92), stickman's 1.15 of 1.25 (0.92)
 STANDING_HEIGHT = 0.85
+CROUCH_FEET = 0.5  # a biped's feet closer than this (/ standing height) in a crouch; wider, it is a lunge or a split
 
 NOUNS = {"walker": "the walker", "stickman": "the stickman", "cheetah": "the cheetah", "quadruped": "the quadruped"}
 
@@ -117,7 +118,7 @@ def posture(domain: str, c: Clip) -> str | None:
     if c.up > 0.8 and c.height > STANDING_HEIGHT:
         return "standing"
     if c.up > 0.5 and c.height > 0.4 and c.feet_down >= 1:
-        return "crouching"
+        return "crouching" if c.feet_apart < CROUCH_FEET else None  # feet wider: a lunge or a split (:func:`extras`)
     if 0 < c.up <= 0.5 and c.height > 0.4 and c.feet_down >= 1:
         return "bent_over"
     return None
@@ -157,7 +158,8 @@ def extras(domain: str, c: Clip, pose: str | None) -> list[str]:
         if c.hands_down >= 0.7 and pose not in ("plank",):
             out.append("hands_on_ground")
     if domain in ("walker", "stickman"):
-        if c.feet_apart > 0.6 and pose in ("crouching", "kneeling", "bent_over") and c.up > 0.5:
+        low_and_wide = pose is None and c.height > 0.4 and c.feet_down >= 1
+        if c.feet_apart > 0.6 and (pose in ("crouching", "kneeling", "bent_over") or low_and_wide) and c.up > 0.5:
             out.append("lunge")
         elif c.feet_apart > 0.8 and (pose is None or pose in ("sitting", "crouching", "lying_back", "lying_front")):
             out.append("legs_apart")

@@ -322,9 +322,11 @@ class CaptionLibrary:
 
     def absent_phrases(self) -> list[str]:
         """The phrasings of every label the domain's vocabulary has and no clip here earned: what a prompt can
-        ask for that this library cannot replay (no walker clip runs)."""
-        held = {label for labels in self.clip_labels for label in labels}
+        ask for that this library cannot replay (no walker clip runs). A label counts as earned where a clip
+        holding it kept a caption of it: the resets a clip was rolled out from may not agree on every label."""
         noun = describe.NOUNS[self.domain]
+        held = {label for labels, ids in zip(self.clip_labels, self.clip_captions) for label in labels
+                if any(p.format(body=noun) in self.captions[i] for i in ids for p in describe.PHRASES[label])}
         return [p.format(body=noun) for label in describe.vocabulary(self.domain) if label not in held
                 for p in describe.PHRASES[label]]
 
@@ -344,11 +346,13 @@ class CaptionLibrary:
         per_clip = np.array([cos[c].max() if len(c) else -1.0 for c in self.clip_captions])
         resets = self.resets()
         keep = np.ones(len(per_clip), bool)
+        captioned = np.array([len(c) > 0 for c in self.clip_captions])  # a side never narrows to clips with no words
         chosen, scores = _pool(per_clip, resets, keep)
         kept_to: list[tuple[str, ...]] = []
         for side in sides:
             if side.family.intersection(self.clip_labels[chosen[0]]):
-                narrowed = keep & np.array([bool(side.labels.intersection(labels)) for labels in self.clip_labels])
+                narrowed = keep & captioned & np.array([bool(side.labels.intersection(labels))
+                                                        for labels in self.clip_labels])
                 if narrowed.any():
                     keep = narrowed
                     kept_to.append(tuple(sorted(side.labels)))
