@@ -434,10 +434,11 @@ class RLZero:
         if route == "mapper":
             policy, chosen = Policy(self.model, self.mapper().infer(embedding)), {"method": "mapper"}
         elif route == "behaviours":
-            clip = library.typical(found.steadiest)
+            steadiest = found.steadiest
+            clip = library.typical(steadiest)
             policy = Policy(self.model, library.source_z[clip])
             chosen = {"method": "replay", "rollout": clip, "matched_rollouts": int(len(found.clips)),
-                      "steadiest_rollouts": int(len(found.steadiest))}
+                      "steadiest_rollouts": int(len(steadiest))}
         else:
             policy, chosen = self.imitate(projection, method)
         timings["imitate_s"] = time.perf_counter() - start

@@ -117,11 +117,16 @@ def posture(domain: str, c: Clip) -> str | None:
         return "one_leg"
     if c.up > 0.8 and c.height > STANDING_HEIGHT:
         return "standing"
-    if c.up > 0.5 and c.height > 0.4 and c.feet_down >= 1:
+    if _low_upright(c):
         return "crouching" if c.feet_apart < CROUCH_FEET else None  # feet wider: a lunge or a split (:func:`extras`)
     if 0 < c.up <= 0.5 and c.height > 0.4 and c.feet_down >= 1:
         return "bent_over"
     return None
+
+
+def _low_upright(c: Clip) -> bool:
+    """A biped below standing height, torso up, on its feet: a crouch, or a lunge where the feet are wide."""
+    return c.up > 0.5 and c.height > 0.4 and c.feet_down >= 1
 
 
 def motion(domain: str, c: Clip, lying: bool) -> str | None:
@@ -158,7 +163,7 @@ def extras(domain: str, c: Clip, pose: str | None) -> list[str]:
         if c.hands_down >= 0.7 and pose not in ("plank",):
             out.append("hands_on_ground")
     if domain in ("walker", "stickman"):
-        low_and_wide = pose is None and c.height > 0.4 and c.feet_down >= 1
+        low_and_wide = pose is None and _low_upright(c)
         if c.feet_apart > 0.6 and (pose in ("crouching", "kneeling", "bent_over") or low_and_wide) and c.up > 0.5:
             out.append("lunge")
         elif c.feet_apart > 0.8 and (pose is None or pose in ("sitting", "crouching", "lying_back", "lying_front")):

@@ -76,6 +76,11 @@ def _csr(lists: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
     return flat, offsets
 
 
+def _earned(domain: str, qpos: np.ndarray, dt: float) -> set[str]:
+    """The captions one rollout's kept joint positions earn (``dt``: seconds between them)."""
+    return set(describe.captions(domain, Clip.of(frames(domain, qpos), dt)))
+
+
 def _pool(per_clip: np.ndarray, resets: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The best of the ``allowed`` clips by their best caption cosine ``per_clip`` (more ``resets`` first among
     equals, then the first made), and those within MARGIN of it, with their scores."""
@@ -217,7 +222,7 @@ class CaptionLibrary:
             counts = kept.resets()
             for ids, other in kept_also:
                 for i, q in zip(ids, other.qpos):
-                    earned = set(describe.captions(domain, Clip.of(frames(domain, q), dt)))
+                    earned = _earned(domain, q, dt)
                     given[i] = [t for t in given[i] if t in earned]
                 counts[ids] += 1
             clips = [Clip(*row.tolist()) for row in kept.features] + clips
@@ -254,8 +259,7 @@ class CaptionLibrary:
                                                                        self.source_z.astype(np.float16)):
                 raise ValueError("check rollouts must be of the library's z's, in its order")
         dt = control_dt(self.domain) * self.meta["behaviours"]["stride"]
-        earned = [[set(describe.captions(self.domain, Clip.of(frames(self.domain, q), dt))) for q in run.qpos]
-                  for run in checks]
+        earned = [[_earned(self.domain, q, dt) for q in run.qpos] for run in checks]
         counts = [np.array([sum(self.captions[i] in run[c] for run in earned) for i in ids], np.uint8)
                   for c, ids in enumerate(self.clip_captions)]
         meta = {**self.meta, "checks": {"resets": [int(r) for r in resets],
@@ -295,14 +299,12 @@ class CaptionLibrary:
                 raise LanguageError(f"{folder} was cut from another grounding set than {grounding_folder}; "
                                     f"remake it with `rlzero caption --domain {meta['domain']} --publish`")
 
-        def split(key: str) -> list[np.ndarray]:
-            flat, off = t[key], t[key.rstrip("s") + "_offsets"]
+        def split(key: str, offsets: str | None = None) -> list[np.ndarray]:
+            flat, off = t[key], t[offsets or key.rstrip("s") + "_offsets"]
             return [flat[a:b] for a, b in zip(off[:-1], off[1:])]
 
         labels = [[meta["labels"][i] for i in ids] for ids in split("labels")]
-        offsets = t["caption_offsets"]
-        checks = None if "caption_checks" not in t else \
-            [t["caption_checks"][a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+        checks = split("caption_checks", "caption_offsets") if "caption_checks" in t else None
         return cls(meta["domain"], meta["kind"], meta["captions"], t["embeddings"].astype(np.float32),
                    split("captions"), labels, t["features"], t["mean_b"], t["source_z"].astype(np.float32), meta,
                    clip_rows=split("rows") if "rows" in t else None,
