@@ -37,7 +37,8 @@ upside down, and two stickman planks worded with hands) and ``dev23`` and ``held
 prompts each, session 42: sit, kneel and squat, two a domain also worded upright) and ``dev24`` and ``heldout31`` (12
 prompts a domain each, session 43: each domain's usual mix, for the closed form over the matched pool) and
 ``heldout32`` (12 cheetah prompts, session 43, heldout27's mix) and ``dev25`` and ``heldout33`` (6 walker and 6 stickman
-prompts each, session 43: four squats or crouches, a lunge and a stand), all written before any run on them.
+prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
+15 stickman prompts each, session 44, heldout24's mix), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -86,7 +87,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
           "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31", "heldout32", "dev25", "heldout33")
+          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1565,6 +1566,67 @@ def prompts() -> list[Prompt]:
         P(s, "sit back into a low squat", squatting, "heldout33"),
         P(s, "move into a lunge and stay", lunging, "heldout33"),
         P(s, "stand tall and do not move", standing(s), "heldout33", "stand"),
+        # session 44: a decision set and its held-out set (15 walker and 15 stickman prompts each, heldout24's mix)
+        P(w, "stand upright and hold it", standing(w), "dev26", "stand"),
+        P(w, "come up onto your feet and stay put", standing(w), "dev26", "stand"),
+        P(w, "walk forward at a steady pace", walking(w), "dev26", "walk"),
+        P(w, "amble along forwards", walking(w), "dev26", "walk"),
+        P(w, "edge backwards bit by bit", backwards(w), "dev26"),
+        P(w, "lie down flat on your back", on_back, "dev26"),
+        P(w, "lie with your nose to the floor", on_front, "dev26"),
+        P(w, "rest your weight on your knees", kneeling, "dev26"),
+        P(w, "bend your knees into a squat", squatting, "dev26"),
+        P(w, "freeze and don't move at all", still(w), "dev26"),
+        P(w, "tumble over in a full somersault", flipping, "dev26"),
+        P(w, "jump up and down", jumping, "dev26"),
+        P(w, "slump down to the floor", lying, "dev26"),
+        P(w, "stand with your legs far apart", legs_wide, "dev26"),
+        P(w, "bend the front knee deep in a lunge", lunging, "dev26"),
+        P(s, "get upright and stand still", standing(s), "dev26", "stand"),
+        P(s, "rise to standing", standing(s), "dev26", "stand"),
+        P(s, "take slow steps ahead", walking(s), "dev26", "walk"),
+        P(s, "march forwards", walking(s), "dev26", "walk"),
+        P(s, "back away step by step", backwards(s), "dev26"),
+        P(s, "lie on your back and relax", on_back, "dev26"),
+        P(s, "lie belly down, arms by your sides", on_front, "dev26"),
+        P(s, "go onto your knees and remain there", kneeling, "dev26"),
+        P(s, "crouch down low", squatting, "dev26"),
+        P(s, "hold every limb completely still", still(s), "dev26"),
+        P(s, "lower into a long lunge", lunging, "dev26"),
+        P(s, "lift both arms above your head", arms_up, "dev26"),
+        P(s, "drop onto your backside and stay seated", sitting, "dev26"),
+        P(s, "hold a plank position", planking, "dev26"),
+        P(s, "kick up into a handstand", handstand, "dev26"),
+        P(w, "stand up and remain standing", standing(w), "heldout34", "stand"),
+        P(w, "be upright and still", standing(w), "heldout34", "stand"),
+        P(w, "walk along at a leisurely pace", walking(w), "heldout34", "walk"),
+        P(w, "stroll ahead for a while", walking(w), "heldout34", "walk"),
+        P(w, "shuffle backwards", backwards(w), "heldout34"),
+        P(w, "rest flat out on your back", on_back, "heldout34"),
+        P(w, "lie prone with your arms out", on_front, "heldout34"),
+        P(w, "get down onto your kneecaps", kneeling, "heldout34"),
+        P(w, "squat low and hold", squatting, "heldout34"),
+        P(w, "hold still and don't twitch", still(w), "heldout34"),
+        P(w, "flip over in the air", flipping, "heldout34"),
+        P(w, "leap off the ground repeatedly", jumping, "heldout34"),
+        P(w, "fall over and stay down", lying, "heldout34"),
+        P(w, "keep your feet wide apart", legs_wide, "heldout34"),
+        P(w, "lunge forward and hold", lunging, "heldout34"),
+        P(s, "stand still on your feet", standing(s), "heldout34", "stand"),
+        P(s, "get up and stand tall", standing(s), "heldout34", "stand"),
+        P(s, "walk forward like a person would", walking(s), "heldout34", "walk"),
+        P(s, "take a few paces forwards", walking(s), "heldout34", "walk"),
+        P(s, "pace backwards slowly", backwards(s), "heldout34"),
+        P(s, "lie with your face toward the ceiling", on_back, "heldout34"),
+        P(s, "lie on your tummy and stay", on_front, "heldout34"),
+        P(s, "kneel down on the mat", kneeling, "heldout34"),
+        P(s, "squat down and stay low", squatting, "heldout34"),
+        P(s, "stay as still as a rock", still(s), "heldout34"),
+        P(s, "lunge with one leg forward", lunging, "heldout34"),
+        P(s, "hold your arms up in the air", arms_up, "heldout34"),
+        P(s, "sit yourself down on the floor and stay", sitting, "heldout34"),
+        P(s, "hold a straight-armed plank", planking, "heldout34"),
+        P(s, "hold a handstand for a while", handstand, "heldout34"),
     ]
 
 
