@@ -38,7 +38,8 @@ prompts each, session 42: sit, kneel and squat, two a domain also worded upright
 prompts a domain each, session 43: each domain's usual mix, for the closed form over the matched pool) and
 ``heldout32`` (12 cheetah prompts, session 43, heldout27's mix) and ``dev25`` and ``heldout33`` (6 walker and 6 stickman
 prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
-15 stickman prompts each, session 44, heldout24's mix), all written before any run on them.
+15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
+each, session 44: walks, backward walks, jumps and flips worded with gait words), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -87,7 +88,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
           "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34")
+          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34", "dev27", "heldout35")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1627,6 +1628,31 @@ def prompts() -> list[Prompt]:
         P(s, "sit yourself down on the floor and stay", sitting, "heldout34"),
         P(s, "hold a straight-armed plank", planking, "heldout34"),
         P(s, "hold a handstand for a while", handstand, "heldout34"),
+        # session 44: a decision set and its held-out set for rule G (gait words: steps, strides, hops, flips)
+        P(w, "take a few steps ahead", walking(w), "dev27", "walk"),
+        P(w, "stride onward with purpose", walking(w), "dev27", "walk"),
+        P(w, "take small steps in reverse", backwards(w), "dev27"),
+        P(w, "step back again and again", backwards(w), "dev27"),
+        P(w, "spring into the air over and over", jumping, "dev27"),
+        P(w, "somersault over and over", flipping, "dev27"),
+        P(s, "march on ahead", walking(s), "dev27", "walk"),
+        P(s, "wander forwards", walking(s), "dev27", "walk"),
+        P(s, "walk back without turning round", backwards(s), "dev27"),
+        P(s, "retreat with small steps", backwards(s), "dev27"),
+        P(s, "bounce up off your feet", jumping, "dev27"),
+        P(s, "flip yourself over in the air", flipping, "dev27"),
+        P(w, "step forward steadily", walking(w), "heldout35", "walk"),
+        P(w, "march ahead briskly", walking(w), "heldout35", "walk"),
+        P(w, "stroll in reverse", backwards(w), "heldout35"),
+        P(w, "take steps backward slowly", backwards(w), "heldout35"),
+        P(w, "jump with both legs together", jumping, "heldout35"),
+        P(w, "roll over in a somersault, again and again", flipping, "heldout35"),
+        P(s, "stride ahead", walking(s), "heldout35", "walk"),
+        P(s, "walk on in front of you", walking(s), "heldout35", "walk"),
+        P(s, "step backward a few times", backwards(s), "heldout35"),
+        P(s, "back up with steady steps", backwards(s), "heldout35"),
+        P(s, "leap up and land, again and again", jumping, "heldout35"),
+        P(s, "flip right over, heels over head", flipping, "heldout35"),
     ]
 
 
