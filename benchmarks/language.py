@@ -39,7 +39,8 @@ prompts a domain each, session 43: each domain's usual mix, for the closed form 
 ``heldout32`` (12 cheetah prompts, session 43, heldout27's mix) and ``dev25`` and ``heldout33`` (6 walker and 6 stickman
 prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
 15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
-each, session 44: walks, backward walks, jumps and flips worded with gait words), all written before any run on them.
+each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6 walker and 6
+stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -88,7 +89,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
           "dev16", "heldout20", "dev17", "heldout21",
           "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34", "dev27", "heldout35")
+          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1653,6 +1654,31 @@ def prompts() -> list[Prompt]:
         P(s, "back up with steady steps", backwards(s), "heldout35"),
         P(s, "leap up and land, again and again", jumping, "heldout35"),
         P(s, "flip right over, heels over head", flipping, "heldout35"),
+        # session 44: a decision set and its held-out set for rule T (stay, rest, hold still in a posture)
+        P(w, "stand up tall and stay that way", standing(w), "dev28", "stand"),
+        P(w, "get on your feet and remain there", standing(w), "dev28", "stand"),
+        P(w, "rest on your back without moving", on_back, "dev28"),
+        P(w, "kneel and stay frozen", kneeling, "dev28"),
+        P(w, "squat and remain still", squatting, "dev28"),
+        P(w, "lie face down and don't move", on_front, "dev28"),
+        P(s, "stand upright, frozen like a statue", standing(s), "dev28", "stand"),
+        P(s, "rise and remain standing", standing(s), "dev28", "stand"),
+        P(s, "sit on the floor and rest", sitting, "dev28"),
+        P(s, "kneel and don't move", kneeling, "dev28"),
+        P(s, "hold still in a handstand", handstand, "dev28"),
+        P(s, "lie on your belly and stay still", on_front, "dev28"),
+        P(w, "stand and don't move at all", standing(w), "heldout36", "stand"),
+        P(w, "stay on your feet without moving", standing(w), "heldout36", "stand"),
+        P(w, "rest flat on your back, unmoving", on_back, "heldout36"),
+        P(w, "remain kneeling, still", kneeling, "heldout36"),
+        P(w, "stay low in a squat, motionless", squatting, "heldout36"),
+        P(w, "freeze lying face down", on_front, "heldout36"),
+        P(s, "stand motionless", standing(s), "heldout36", "stand"),
+        P(s, "stay standing, immobile", standing(s), "heldout36", "stand"),
+        P(s, "rest seated on the ground", sitting, "heldout36"),
+        P(s, "freeze on your knees", kneeling, "heldout36"),
+        P(s, "hold a handstand, totally still", handstand, "heldout36"),
+        P(s, "stay lying on your front", on_front, "heldout36"),
     ]
 
 
