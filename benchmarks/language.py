@@ -39,8 +39,9 @@ prompts a domain each, session 43: each domain's usual mix, for the closed form 
 ``heldout32`` (12 cheetah prompts, session 43, heldout27's mix) and ``dev25`` and ``heldout33`` (6 walker and 6 stickman
 prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
 15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
-each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6 walker and 6
-stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless), all written before any run on them.
+each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6
+walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless), all
+written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -83,13 +84,13 @@ from rlzero.language.features import BODIES, Clip, clip_of_physics
 from rlzero.pipeline import RLZero
 
 RESULTS = Path(__file__).parent / "results"
-SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6",
-          "dev5", "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
-          "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12",
-          "heldout17", "heldout18", "dev13", "dev14", "dev15", "heldout19",
-          "dev16", "heldout20", "dev17", "heldout21",
-          "heldout22", "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21", "heldout28", "dev22", "heldout29", "dev23", "heldout30",
-          "dev24", "heldout31", "heldout32", "dev25", "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36")
+SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", "heldout5", "dev4", "heldout6", "dev5",
+          "heldout7", "dev6", "heldout8", "dev7", "heldout9", "heldout10", "heldout11", "heldout12", "dev8",
+          "heldout13", "heldout14", "dev9", "heldout15", "dev10", "heldout16", "dev11", "dev12", "heldout17",
+          "heldout18", "dev13", "dev14", "dev15", "heldout19", "dev16", "heldout20", "dev17", "heldout21", "heldout22",
+          "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
+          "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
+          "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
