@@ -40,8 +40,8 @@ prompts a domain each, session 43: each domain's usual mix, for the closed form 
 prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
 15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
 each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6
-walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless), all
-written before any run on them.
+walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and ``heldout37`` (15 walker prompts, session 44, heldout24's walker mix), all written before any run on
+them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -90,7 +90,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout18", "dev13", "dev14", "dev15", "heldout19", "dev16", "heldout20", "dev17", "heldout21", "heldout22",
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
-          "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36")
+          "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1680,6 +1680,22 @@ def prompts() -> list[Prompt]:
         P(s, "freeze on your knees", kneeling, "heldout36"),
         P(s, "hold a handstand, totally still", handstand, "heldout36"),
         P(s, "stay lying on your front", on_front, "heldout36"),
+        # session 44: a held-out set for rule S4b (the walker's four check rollouts), heldout24's walker mix
+        P(w, "pull yourself up to standing and stay", standing(w), "heldout37", "stand"),
+        P(w, "stand erect with your weight on both feet", standing(w), "heldout37", "stand"),
+        P(w, "walk onwards one foot after the other", walking(w), "heldout37", "walk"),
+        P(w, "head forward at walking speed", walking(w), "heldout37", "walk"),
+        P(w, "reverse slowly on your feet", backwards(w), "heldout37"),
+        P(w, "lie face up, flat out", on_back, "heldout37"),
+        P(w, "get down flat, front first", on_front, "heldout37"),
+        P(w, "drop to kneeling", kneeling, "heldout37"),
+        P(w, "sink your hips into a deep squat", squatting, "heldout37"),
+        P(w, "stop and hold completely still", still(w), "heldout37"),
+        P(w, "flip over heels first", flipping, "heldout37"),
+        P(w, "bounce upwards with both legs", jumping, "heldout37"),
+        P(w, "go down and stay lying on the ground", lying, "heldout37"),
+        P(w, "spread your feet as far apart as you can", legs_wide, "heldout37"),
+        P(w, "lunge deep with one leg in front", lunging, "heldout37"),
     ]
 
 
