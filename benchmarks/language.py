@@ -40,8 +40,8 @@ prompts a domain each, session 43: each domain's usual mix, for the closed form 
 prompts each, session 43: four squats or crouches, a lunge and a stand) and ``dev26`` and ``heldout34`` (15 walker and
 15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
 each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6
-walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and ``heldout37`` (15 walker prompts, session 44, heldout24's walker mix), all written before any run on
-them.
+walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and
+``heldout37`` (15 walker prompts, session 44, heldout24's walker mix), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
