@@ -249,6 +249,7 @@ def test_a_prompt_to_stand_keeps_to_standing_clips_and_one_to_lie_to_lying_ones(
     library = _one_caption_a_clip(text, "walker", captions, [["lying_back", "legs_apart"], ["standing"], ["bent_over"],
                                                              ["sitting"], ["kneeling"]])
     for prompt, clip, without in (("stand on your feet and stay", 1, 0), ("get to your feet and stay there", 1, 0),
+                                  ("come up onto your feet and stay put", 1, 0),
                                   ("lie on the ground and relax", 0, 3), ("sit with your feet spread", 3, 0),
                                   ("rest on your bottom with your feet apart", 3, 0)):
         embedded = text.encode([prompt])[0]

@@ -72,7 +72,7 @@ GROUPS: tuple[Group, ...] = (
             rf"|feet (?:in|{_TOWARDS}) the (?:sky|air|ceiling)", _INVERTED),
            unless=r"plank|planks|push[- ]?ups?|press[- ]?ups?|crawl|crawls|crawling|knees?"),
     _group(_POSTURES,  # standing, lying, sitting, kneeling or crouching: last, so the groups above narrow first
-           (r"stand|stands|standing|stood|upright|erect|on (?:your|its|both|two) feet|to (?:your|its) feet",
+           (r"stand|stands|standing|stood|upright|erect|on(?:to)? (?:your|its|both|two) feet|to (?:your|its) feet",
             ("standing", "one_leg")),
            (r"lie|lies|lying|lay|laying", _LYING),
            (r"sit|sits|sitting|seated|sat|(?:your|its) (?:backside|bottom|rear|behind|bum)", ("sitting",)),
