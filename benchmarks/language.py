@@ -41,7 +41,9 @@ prompts each, session 43: four squats or crouches, a lunge and a stand) and ``de
 15 stickman prompts each, session 44, heldout24's mix) and ``dev27`` and ``heldout35`` (6 walker and 6 stickman prompts
 each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6
 walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and
-``heldout37`` (15 walker prompts, session 44, heldout24's walker mix), all written before any run on them.
+``heldout37`` (15 walker prompts, session 44, heldout24's walker mix) and ``dev29`` and ``heldout38`` (6 walker and 6
+stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for without travel or stillness words), all
+written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -90,7 +92,8 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout18", "dev13", "dev14", "dev15", "heldout19", "dev16", "heldout20", "dev17", "heldout21", "heldout22",
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
-          "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37")
+          "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37",
+          "dev29", "heldout38")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1696,6 +1699,31 @@ def prompts() -> list[Prompt]:
         P(w, "go down and stay lying on the ground", lying, "heldout37"),
         P(w, "spread your feet as far apart as you can", legs_wide, "heldout37"),
         P(w, "lunge deep with one leg in front", lunging, "heldout37"),
+        # session 44: a decision set and its held-out set for rule P (a posture asked for without travel words)
+        P(w, "stand erect on both legs", standing(w), "dev29", "stand"),
+        P(w, "straighten up to full standing height", standing(w), "dev29", "stand"),
+        P(w, "kneel with your back straight", kneeling, "dev29"),
+        P(w, "lie on your back, gaze to the ceiling", on_back, "dev29"),
+        P(w, "lie flat on your front", on_front, "dev29"),
+        P(w, "squat with your feet under your hips", squatting, "dev29"),
+        P(s, "stand on both feet, tall", standing(s), "dev29", "stand"),
+        P(s, "get upright on your legs", standing(s), "dev29", "stand"),
+        P(s, "kneel on both knees, chest up", kneeling, "dev29"),
+        P(s, "sit on the ground with your legs in front", sitting, "dev29"),
+        P(s, "lie face down on the mat", on_front, "dev29"),
+        P(s, "lie on your back across the floor", on_back, "dev29"),
+        P(w, "stand tall like a soldier", standing(w), "heldout38", "stand"),
+        P(w, "stand up straight with your arms by your sides", standing(w), "heldout38", "stand"),
+        P(w, "be on your knees", kneeling, "heldout38"),
+        P(w, "lie down with your belly up", on_back, "heldout38"),
+        P(w, "lie down on your chest", on_front, "heldout38"),
+        P(w, "crouch with knees bent and feet together", squatting, "heldout38"),
+        P(s, "stand up nice and tall", standing(s), "heldout38", "stand"),
+        P(s, "stand squarely on your two feet", standing(s), "heldout38", "stand"),
+        P(s, "kneel on the ground with a straight back", kneeling, "heldout38"),
+        P(s, "sit on your behind", sitting, "heldout38"),
+        P(s, "lie down belly first", on_front, "heldout38"),
+        P(s, "lie on your back with your arms out", on_back, "heldout38"),
     ]
 
 
