@@ -60,7 +60,8 @@ same checks in the same order draw other z's; one draw made the bar a coin toss 
 Some paper prompts have no faithful state check: "Punch" is checked as standing upright, "Praying" as
 kneeling, "Dance" as lively joints while upright; they count, but read their strips.
 
-    python benchmarks/language.py [--domains ...] [--splits dev heldout heldout2] [--routes ...]
+    python benchmarks/language.py [--domains ...] [--splits dev heldout heldout2] [--routes ...] [--seed S]
+        [--starts per-prompt]   # each prompt reset from seeds drawn from its words (default: all from --seed)
 """
 
 from __future__ import annotations
@@ -1740,6 +1741,14 @@ def prompt_seed(seed: int, p: Prompt) -> int:
     return seed * 1_000_003 + zlib.crc32(f"{p.domain}:{p.text}".encode())
 
 
+def start_seed(seed: int, p: Prompt, per_prompt: bool) -> int:
+    """The first reset seed of a prompt's episodes. Shared (``seed`` for every prompt, the benchmark's way until
+    session 44) rolls a whole set out from the same starts, so its runs are a few starts deep whatever their size:
+    the walker's stand prompts passed 95 of 201 episodes from 216100-216102 and 178 of 243 from 216600-216602 on the
+    same code. Per prompt, each prompt's starts are drawn from its words."""
+    return prompt_seed(seed, p) % 2**31 if per_prompt else seed
+
+
 def policy_for(rz: RLZero, p: Prompt, route: str, seed: int, draws: int) -> tuple[np.ndarray, dict, float]:
     """The z's a route gives the prompt: one, or ``draws`` of them for the random bar."""
     start = time.perf_counter()
@@ -1752,7 +1761,7 @@ def policy_for(rz: RLZero, p: Prompt, route: str, seed: int, draws: int) -> tupl
 
 
 def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
-             draws: int) -> tuple[dict, np.ndarray | None]:
+             draws: int, per_prompt: bool = False) -> tuple[dict, np.ndarray | None]:
     rz = RLZero.load(domain)
     check_heldout_wording(rz, items)
     rows, strips = [], []
@@ -1760,7 +1769,8 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
         row = {"prompt": p.text, "split": p.split}
         for route in routes:
             z, info, seconds = policy_for(rz, p, route, prompt_seed(seed, p), draws)
-            episode = rollout(domain, lambda s, z=z: rz.model.act(s, z), task=p.task, episodes=len(z), seed=seed)
+            episode = rollout(domain, lambda s, z=z: rz.model.act(s, z), task=p.task, episodes=len(z),
+                              seed=start_seed(seed, p, per_prompt))
             clips = [clip_of_physics(domain, physics[500:]) for physics in episode.physics]
             clip = clips[0]
             row[route] = {"success": float(np.mean([p.check(c) for c in clips])), "episodes": len(clips),
@@ -1776,7 +1786,8 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
         rows.append(row)
     rates = {split: {r: float(np.mean([x[r]["success"] for x in rows if x["split"] == split]))
                      for r in routes} for split in SPLITS if any(x["split"] == split for x in rows)}
-    return {"rows": rows, "success": rates, "seed": seed}, (np.concatenate(strips, axis=0) if strips else None)
+    result = {"rows": rows, "success": rates, "seed": seed, "starts": "per-prompt" if per_prompt else "shared"}
+    return result, (np.concatenate(strips, axis=0) if strips else None)
 
 
 def outcome(cell: dict) -> str:
@@ -1815,6 +1826,8 @@ def main() -> None:
     p.add_argument("--routes", nargs="+", choices=ROUTES, default=[r for r in ROUTES if not r.startswith("imagine")],
                    help="imagine needs the domain's video model (walker's is committed): ask for it by name")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--starts", choices=("shared", "per-prompt"), default="shared",
+                   help="shared: every prompt reset from --seed (the recorded runs); per-prompt: seeds from its words")
     p.add_argument("--random-draws", type=int, default=5,
                    help="random z's per prompt for the random bar (one draw is a coin toss per prompt)")
     p.add_argument("--out", type=Path, default=RESULTS)
@@ -1825,7 +1838,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     for d in args.domains:
         items = [x for x in prompts() if x.domain == d and x.split in args.splits]
-        fresh[d], strip = evaluate(d, items, args.routes, args.seed, args.random_draws)
+        fresh[d], strip = evaluate(d, items, args.routes, args.seed, args.random_draws, args.starts == "per-prompt")
         if strip is not None:
             import imageio.v3 as iio
 
