@@ -9,8 +9,8 @@ committed code does on familiar wordings from unfamiliar starts, not as held-out
 
 Starts: ``--starts shared`` resets every prompt from the same seeds (``--seed``, ``--seed`` + 1, ...), as
 `language.py` does, and rolls each distinct z out once; ``--starts per-prompt`` (default) draws each prompt's seeds
-from its words. Shared starts make every prompt's episodes one draw of three starts: today's walker code passes its
-stand prompts 95 of 201 times from 216100-216102 and 178 of 243 from 216600-216602.
+from its words. Shared starts make every prompt's episodes one draw of three starts: the walker code passed its
+stand prompts 95 of 201 times from 216100-216102 and 178 of 243 from 216600-216602 (session 44's code).
 
     python benchmarks/language_kinds.py [--domains walker stickman] [--seed 216600] [--episodes 3]
         [--starts per-prompt|shared] [--splits heldout35 ...]
