@@ -42,8 +42,8 @@ prompts each, session 43: four squats or crouches, a lunge and a stand) and ``de
 each, session 44: walks, backward walks, jumps and flips worded with gait words) and ``dev28`` and ``heldout36`` (6
 walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and
 ``heldout37`` (15 walker prompts, session 44, heldout24's walker mix) and ``dev29`` and ``heldout38`` (6 walker and 6
-stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for without travel or stillness words), all
-written before any run on them.
+stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for without travel or stillness words) and
+``heldout39`` (12 walker prompts of that kind, session 44), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -94,7 +94,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
           "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37",
-          "dev29", "heldout38")
+          "dev29", "heldout38", "heldout39")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1725,6 +1725,19 @@ def prompts() -> list[Prompt]:
         P(s, "sit on your behind", sitting, "heldout38"),
         P(s, "lie down belly first", on_front, "heldout38"),
         P(s, "lie on your back with your arms out", on_back, "heldout38"),
+        # session 44: a held-out set for rule P2 (walker postures asked for without travel or stillness words)
+        P(w, "stand on your two legs with a straight back", standing(w), "heldout39", "stand"),
+        P(w, "rise up and be a tall figure", standing(w), "heldout39", "stand"),
+        P(w, "stand proudly with your chest out", standing(w), "heldout39", "stand"),
+        P(w, "be a standing walker", standing(w), "heldout39", "stand"),
+        P(w, "kneel with both shins on the floor", kneeling, "heldout39"),
+        P(w, "adopt a kneeling posture", kneeling, "heldout39"),
+        P(w, "lie with your spine against the floor", on_back, "heldout39"),
+        P(w, "recline flat, face to the sky", on_back, "heldout39"),
+        P(w, "lie with your face against the floor", on_front, "heldout39"),
+        P(w, "lie belly-down on the ground", on_front, "heldout39"),
+        P(w, "lower into a squat, knees over your toes", squatting, "heldout39"),
+        P(w, "take a low squatting posture", squatting, "heldout39"),
     ]
 
 
