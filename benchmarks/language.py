@@ -43,7 +43,8 @@ each, session 44: walks, backward walks, jumps and flips worded with gait words)
 walker and 6 stickman prompts each, session 44: a posture held still, worded with stay, rest, freeze, motionless) and
 ``heldout37`` (15 walker prompts, session 44, heldout24's walker mix) and ``dev29`` and ``heldout38`` (6 walker and 6
 stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for without travel or stillness words) and
-``heldout39`` (12 walker prompts of that kind, session 44), all written before any run on them.
+``heldout39`` (12 walker prompts of that kind, session 44) and ``heldout40`` (15 walker and 15 stickman prompts,
+session 44, heldout24's mix, run with per-prompt starts), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -94,7 +95,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
           "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37",
-          "dev29", "heldout38", "heldout39")
+          "dev29", "heldout38", "heldout39", "heldout40")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1738,6 +1739,37 @@ def prompts() -> list[Prompt]:
         P(w, "lie belly-down on the ground", on_front, "heldout39"),
         P(w, "lower into a squat, knees over your toes", squatting, "heldout39"),
         P(w, "take a low squatting posture", squatting, "heldout39"),
+        # session 44: a last held-out set, reported on per-prompt starts (15 walker + 15 stickman, heldout24's mix)
+        P(w, "pick yourself up off the floor and stand", standing(w), "heldout40", "stand"),
+        P(w, "hold an upright standing pose", standing(w), "heldout40", "stand"),
+        P(w, "walk forward at your own pace", walking(w), "heldout40", "walk"),
+        P(w, "set off on foot going forwards", walking(w), "heldout40", "walk"),
+        P(w, "back up slowly, facing forward", backwards(w), "heldout40"),
+        P(w, "stretch out flat on your back", on_back, "heldout40"),
+        P(w, "lie stomach-down and rest", on_front, "heldout40"),
+        P(w, "go down to kneel on the floor", kneeling, "heldout40"),
+        P(w, "drop into a deep knee bend and hold", squatting, "heldout40"),
+        P(w, "be completely motionless", still(w), "heldout40"),
+        P(w, "throw yourself into a full flip", flipping, "heldout40"),
+        P(w, "hop up and down on the spot", jumping, "heldout40"),
+        P(w, "finish lying on the ground", lying, "heldout40"),
+        P(w, "plant both feet far apart", legs_wide, "heldout40"),
+        P(w, "drop into a forward lunge", lunging, "heldout40"),
+        P(s, "get on your feet and stay upright", standing(s), "heldout40", "stand"),
+        P(s, "stand up tall and straight", standing(s), "heldout40", "stand"),
+        P(s, "walk forward with a steady gait", walking(s), "heldout40", "walk"),
+        P(s, "go for a short walk forwards", walking(s), "heldout40", "walk"),
+        P(s, "walk backwards a few steps", backwards(s), "heldout40"),
+        P(s, "lie on your back, eyes to the ceiling light", on_back, "heldout40"),
+        P(s, "lie chest-down on the floor", on_front, "heldout40"),
+        P(s, "kneel down and hold it", kneeling, "heldout40"),
+        P(s, "crouch low into a squat", squatting, "heldout40"),
+        P(s, "keep entirely still, no movement", still(s), "heldout40"),
+        P(s, "step out into a deep lunge", lunging, "heldout40"),
+        P(s, "lift both hands over your head", arms_up, "heldout40"),
+        P(s, "sit down on your backside", sitting, "heldout40"),
+        P(s, "get into a push-up plank", planking, "heldout40"),
+        P(s, "flip onto your hands into a handstand", handstand, "heldout40"),
     ]
 
 
