@@ -65,10 +65,12 @@ def evaluate(domain: str, items: list[Prompt], seed: int, episodes: int, per_pro
             "rate": sum(r["passed"] for r in rows) / (episodes * len(rows))}
 
 
-def markdown(results: dict, command: str) -> str:
-    out = ["# Which kinds of prompt work from fresh starts (behaviours route, every benchmark prompt)", "",
+def markdown(results: dict, command: str, splits: list[str] | None) -> str:
+    which = (f"the prompts of {', '.join(splits)}" if splits else
+             "every benchmark prompt; they are not held out (most have decided a change)")
+    out = ["# Which kinds of prompt work from fresh starts (behaviours route)", "",
            f"Command: `{command}`. Each prompt's z from {next(iter(results.values()))['episodes']} fresh starts, "
-           "checked on steps 500-1000; the prompts are not held out (most have decided a change).", ""]
+           f"checked on steps 500-1000; {which}.", ""]
     for domain, res in results.items():
         out += [f"## {domain}: {res['rate']:.0%} of {len(res['rows'])} prompts x {res['episodes']} episodes "
                 f"(seed {res['seed']}, {res['starts']} starts, {res['rollout_sets']} rollout sets)", "",
@@ -98,7 +100,8 @@ def main() -> None:
     path = Path(args.out) / f"{args.name}.json"
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
     command = "python benchmarks/language_kinds.py " + " ".join(sys.argv[1:])
-    write_results(path.parent, args.name, {"results": results, "command": command}, markdown(results, command))
+    write_results(path.parent, args.name, {"results": results, "command": command},
+                  markdown(results, command, args.splits))
 
 
 if __name__ == "__main__":
