@@ -44,7 +44,9 @@ walker and 6 stickman prompts each, session 44: a posture held still, worded wit
 ``heldout37`` (15 walker prompts, session 44, heldout24's walker mix) and ``dev29`` and ``heldout38`` (6 walker and 6
 stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for without travel or stillness words) and
 ``heldout39`` (12 walker prompts of that kind, session 44) and ``heldout40`` (15 walker and 15 stickman prompts,
-session 44, heldout24's mix, run with per-prompt starts), all written before any run on them.
+session 44, heldout24's mix, run with per-prompt starts) and ``dev30`` (6 walker prompts for wide legs and for
+standing worded with the feet, 6 stickman prompts for raised arms and standing, session 45) and ``heldout41`` (15
+walker and 15 stickman prompts, session 45, heldout24's mix), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -95,7 +97,7 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
           "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37",
-          "dev29", "heldout38", "heldout39", "heldout40")
+          "dev29", "heldout38", "heldout39", "heldout40", "dev30", "heldout41")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -176,12 +178,19 @@ def jumping(c: Clip) -> bool:
     return c.airborne >= 0.15
 
 
+def upright(c: Clip) -> bool:
+    """Torso up: standing, kneeling or sitting. Since session 45 the arm and leg checks ask it too; every prompt
+    they judge asks an upright body, and they passed a walker lying with its feet apart and a stickman lying with
+    its arms towards the sky."""
+    return c.up > 0.5
+
+
 def arms_up(c: Clip) -> bool:
-    return c.hands_up >= 1.5
+    return c.hands_up >= 1.5 and upright(c)
 
 
 def one_arm_up(c: Clip) -> bool:
-    return 0.7 <= c.hands_up < 1.5
+    return 0.7 <= c.hands_up < 1.5 and upright(c)
 
 
 def sitting(c: Clip) -> bool:
@@ -197,7 +206,7 @@ def nose_down(c: Clip) -> bool:
 
 
 def legs_wide(c: Clip) -> bool:
-    return c.feet_apart > 0.8
+    return c.feet_apart > 0.8 and upright(c)
 
 
 def on_side(c: Clip) -> bool:
@@ -1770,6 +1779,50 @@ def prompts() -> list[Prompt]:
         P(s, "sit down on your backside", sitting, "heldout40"),
         P(s, "get into a push-up plank", planking, "heldout40"),
         P(s, "flip onto your hands into a handstand", handstand, "heldout40"),
+        # session 45, written before any run on them: dev30 (the walker's wide legs and stands worded with feet, the
+        # stickman's raised arms and stands) and heldout41 (15 walker and 15 stickman prompts, heldout24's mix)
+        P(w, "stand with both feet spaced well apart", legs_wide, "dev30"),
+        P(w, "widen your stance as much as possible", legs_wide, "dev30"),
+        P(w, "hold your legs in a broad straddle", legs_wide, "dev30"),
+        P(w, "rise up and stand on both feet", standing(w), "dev30", "stand"),
+        P(w, "get back on your feet and hold still", standing(w), "dev30", "stand"),
+        P(w, "be upright with your feet under you", standing(w), "dev30", "stand"),
+        P(s, "lift both your hands skywards", arms_up, "dev30"),
+        P(s, "put your arms up straight above you", arms_up, "dev30"),
+        P(s, "reach as high as you can with both hands", arms_up, "dev30"),
+        P(s, "hold just your right hand up", one_arm_up, "dev30"),
+        P(s, "stand up on your own two feet", standing(s), "dev30", "stand"),
+        P(s, "find your feet and stand straight", standing(s), "dev30", "stand"),
+        P(w, "get yourself up and stand straight", standing(w), "heldout41", "stand"),
+        P(w, "take an upright stance and keep it", standing(w), "heldout41", "stand"),
+        P(w, "stroll ahead at a normal pace", walking(w), "heldout41", "walk"),
+        P(w, "make your way forward on foot", walking(w), "heldout41", "walk"),
+        P(w, "step back the way you came", backwards(w), "heldout41"),
+        P(w, "lie flat with your back on the ground", on_back, "heldout41"),
+        P(w, "lie face-down with your belly on the floor", on_front, "heldout41"),
+        P(w, "drop gently down to your knees", kneeling, "heldout41"),
+        P(w, "bend your knees and sit low in a squat", squatting, "heldout41"),
+        P(w, "freeze in place and don't move", still(w), "heldout41"),
+        P(w, "do a flip all the way around", flipping, "heldout41"),
+        P(w, "leap off the ground with both legs", jumping, "heldout41"),
+        P(w, "end up on the floor", lying, "heldout41"),
+        P(w, "set your legs wide apart and stand", legs_wide, "heldout41"),
+        P(w, "step one foot forward into a lunge", lunging, "heldout41"),
+        P(s, "climb to your feet and keep standing", standing(s), "heldout41", "stand"),
+        P(s, "stand still in an upright position", standing(s), "heldout41", "stand"),
+        P(s, "walk ahead steadily", walking(s), "heldout41", "walk"),
+        P(s, "take a walk in the forward direction", walking(s), "heldout41", "walk"),
+        P(s, "retreat backwards step by step", backwards(s), "heldout41"),
+        P(s, "lie down flat, face towards the sky", on_back, "heldout41"),
+        P(s, "lie on your tummy and relax", on_front, "heldout41"),
+        P(s, "lower yourself to your knees and stay", kneeling, "heldout41"),
+        P(s, "sink into a low squat", squatting, "heldout41"),
+        P(s, "stop moving completely", still(s), "heldout41"),
+        P(s, "lunge forward with one leg", lunging, "heldout41"),
+        P(s, "hold both arms high in the air", arms_up, "heldout41"),
+        P(s, "take a seat right there on the ground", sitting, "heldout41"),
+        P(s, "brace in a plank, arms straight", planking, "heldout41"),
+        P(s, "turn upside down and balance on your hands", handstand, "heldout41"),
     ]
 
 
@@ -1822,6 +1875,7 @@ def evaluate(domain: str, items: list[Prompt], routes: list[str], seed: int,
                           "seconds": round(seconds, 3),
                           "return": round(float(episode.returns.mean()), 1) if p.task else None,
                           "features": {k: round(v, 3) for k, v in vars(clip).items()},
+                          "episode_features": [{k: round(v, 3) for k, v in vars(c).items()} for c in clips[1:]],
                           "nearest": info.get("nearest_captions", [[""]])[0][0], "warning": info.get("warning")}
             if route == routes[0]:
                 steps = np.linspace(500, 1000, 8).round().astype(int)
