@@ -46,7 +46,8 @@ stickman prompts each, session 44: stand, kneel, sit, lie and crouch asked for w
 ``heldout39`` (12 walker prompts of that kind, session 44) and ``heldout40`` (15 walker and 15 stickman prompts,
 session 44, heldout24's mix, run with per-prompt starts) and ``dev30`` (6 walker prompts for wide legs and for
 standing worded with the feet, 6 stickman prompts for raised arms and standing, session 45) and ``heldout41`` (15
-walker and 15 stickman prompts, session 45, heldout24's mix), all written before any run on them.
+walker and 15 stickman prompts, session 45, heldout24's mix) and ``dev31`` (15 stickman prompts of that mix, session
+45), all written before any run on them.
 No prompt outside ``dev`` is contained word for word in any caption (checked at start).
 
 Routes: ``behaviours`` (the z whose own rollout from a fresh reset is captioned nearest the prompt,
@@ -97,7 +98,8 @@ SPLITS = ("dev", "heldout", "heldout2", "heldout3", "dev2", "heldout4", "dev3", 
           "heldout23", "dev18", "heldout24", "dev19", "heldout25", "dev20", "heldout26", "heldout27", "dev21",
           "heldout28", "dev22", "heldout29", "dev23", "heldout30", "dev24", "heldout31", "heldout32", "dev25",
           "heldout33", "dev26", "heldout34", "dev27", "heldout35", "dev28", "heldout36", "heldout37",
-          "dev29", "heldout38", "heldout39", "heldout40", "dev30", "heldout41")
+          "dev29", "heldout38", "heldout39", "heldout40", "dev30", "heldout41",
+          "dev31")
 ROUTES = ("behaviours", "captions", "captions-search", "captions-kernel", "captions-profile", "mapper", "imagine",
           "imagine-kernel", "random")
 Check = Callable[[Clip], bool]
@@ -1823,6 +1825,22 @@ def prompts() -> list[Prompt]:
         P(s, "take a seat right there on the ground", sitting, "heldout41"),
         P(s, "brace in a plank, arms straight", planking, "heldout41"),
         P(s, "turn upside down and balance on your hands", handstand, "heldout41"),
+        # session 45, written before any run on them: dev31 (15 stickman prompts, heldout24's stickman mix)
+        P(s, "push yourself up to standing and stay there", standing(s), "dev31", "stand"),
+        P(s, "stand tall on both legs", standing(s), "dev31", "stand"),
+        P(s, "walk at an easy pace going forward", walking(s), "dev31", "walk"),
+        P(s, "move forward by walking", walking(s), "dev31", "walk"),
+        P(s, "take slow steps in reverse", backwards(s), "dev31"),
+        P(s, "settle onto your back and lie there", on_back, "dev31"),
+        P(s, "lie flat on your stomach and stay down", on_front, "dev31"),
+        P(s, "get down low and kneel there", kneeling, "dev31"),
+        P(s, "lower your hips into a deep squat", squatting, "dev31"),
+        P(s, "hold totally motionless for a while", still(s), "dev31"),
+        P(s, "take a long lunge step forward", lunging, "dev31"),
+        P(s, "raise both arms straight toward the sky", arms_up, "dev31"),
+        P(s, "sit down on the ground and stay seated", sitting, "dev31"),
+        P(s, "get into plank position on your hands", planking, "dev31"),
+        P(s, "kick your legs up into a handstand", handstand, "dev31"),
     ]
 
 
