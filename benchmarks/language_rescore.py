@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 from _results import write_results
@@ -49,6 +50,11 @@ def rescore(path: Path) -> dict[str, dict]:
     return out
 
 
+def run_name(path: Path) -> str:
+    """A set's run: its result files differ only in the benchmark seed (``..._seed216510.json``)."""
+    return re.sub(r"_seed\d+$", "", str(path.with_suffix("")))
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("files", nargs="+", type=Path)
@@ -56,22 +62,23 @@ def main() -> None:
     p.add_argument("--name", default="language_rescore")
     a = p.parse_args()
     result = {str(f): rescore(f) for f in a.files}
-    totals: dict[str, list[float]] = {}
-    for cells in result.values():
+    runs: dict[tuple[str, str], list[float]] = {}
+    for f, cells in result.items():
         for key, c in cells.items():
-            t = totals.setdefault(key, [0, 0.0, 0.0, 0])
+            t = runs.setdefault((run_name(Path(f)), key), [0, 0.0, 0.0, 0])
             t[0] += c["episodes"]
             t[1] += c["recorded"]
             t[2] += c["now"]
             t[3] += c["skipped"]
-    lines = ["| domain / route | episodes | passed as recorded | passed under today's checks | skipped (no features) |",
-             "|---|---|---|---|---|"]
-    lines += [f"| {k} | {n} | {r:.0f} ({r / max(n, 1):.0%}) | {w:.0f} ({w / max(n, 1):.0%}) | {s} |"
-              for k, (n, r, w, s) in totals.items()]
+    lines = ["| run (its seeds' files) | domain / route | episodes | passed as recorded | under today's checks | "
+             "skipped (no features) |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r} | {k} | {n} | {x:.0f} ({x / max(n, 1):.0%}) | {w:.0f} ({w / max(n, 1):.0%}) | {sk} |"
+              for (r, k), (n, x, w, sk) in runs.items()]
     changed = [f"- {f}, {k}: {x}" for f, cells in result.items() for k, c in cells.items() for x in c["changed"]]
     text = ("# Language results re-scored under today's checks\n\n" + f"{len(a.files)} files.\n\n"
             + "\n".join(lines) + "\n\nChanged episodes:\n" + ("\n".join(changed) or "none") + "\n")
-    write_results(Path(a.out), a.name, {"files": result, "totals": totals}, text)
+    write_results(Path(a.out), a.name, {"files": result, "runs": {f"{r} {k}": v for (r, k), v in runs.items()}},
+                  text)
 
 
 if __name__ == "__main__":
