@@ -169,7 +169,8 @@ def planking(c: Clip) -> bool:
 
 
 def handstand(c: Clip) -> bool:
-    return c.up < -0.5 and c.height > 0.3
+    """Since session 45 the feet must be off the floor: the stickman's inverted arch on hands and feet passed."""
+    return c.up < -0.5 and c.height > 0.3 and c.feet_down < 0.5
 
 
 def upside_down(c: Clip) -> bool:
