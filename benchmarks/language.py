@@ -1917,13 +1917,14 @@ def outcome(cell: dict) -> str:
 def markdown(results: dict, command: str, name: str) -> str:
     title = ("# Text -> behaviour (success checks from states, steps 500-1000, one episode per prompt and route; "
              "the random bar: the mean over several random z's)")
-    strips = (f"Command: `{command}`. Strips: `{name}_<domain>.png` (first route, one row per prompt in table "
-              "order, frames at steps 500-1000).")
+    strips = (f"Strips: `{name}_<domain>.png` (first route, one row per prompt in table order, frames at steps "
+              "500-1000).")
     lines = [title, "", strips, ""]
     for domain, res in results.items():
         routes = [r for r in ROUTES if r in res["rows"][0]]
-        lines += [f"## {domain}", "", "| split | " + " | ".join(routes) + " |",
-                  "|---|" + "---|" * len(routes)]
+        # a domain kept from an earlier run keeps the command that made it
+        lines += [f"## {domain}", "", f"Command: `{res.get('command', command)}`.", "",
+                  "| split | " + " | ".join(routes) + " |", "|---|" + "---|" * len(routes)]
         for split, rates in res["success"].items():
             n = sum(x["split"] == split for x in res["rows"])
             lines.append(f"| {split} ({n}) | " + " | ".join(f"{rates[r]:.0%}" for r in routes) + " |")
@@ -1953,10 +1954,12 @@ def main() -> None:
     args = p.parse_args()
     torch.set_num_threads(1)
     fresh = {}
+    command = " ".join(["python benchmarks/language.py", *sys.argv[1:]])
     args.out.mkdir(parents=True, exist_ok=True)
     for d in args.domains:
         items = [x for x in prompts() if x.domain == d and x.split in args.splits]
         fresh[d], strip = evaluate(d, items, args.routes, args.seed, args.random_draws, args.starts == "per-prompt")
+        fresh[d]["command"] = command
         if strip is not None:
             import imageio.v3 as iio
 
@@ -1965,7 +1968,7 @@ def main() -> None:
     path = args.out / f"{args.name}.json"
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
     atomic_write_text(path, json.dumps({"results": results}, indent=1))
-    text = markdown(results, " ".join(["python benchmarks/language.py", *sys.argv[1:]]), args.name)
+    text = markdown(results, command, args.name)
     atomic_write_text(args.out / f"{args.name}.md", text)
     print(text)
 
