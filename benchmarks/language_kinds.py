@@ -69,11 +69,12 @@ def markdown(results: dict, command: str, splits: list[str] | None) -> str:
     which = (f"the prompts of {', '.join(splits)}" if splits else
              "every benchmark prompt; they are not held out (most have decided a change)")
     out = ["# Which kinds of prompt work from fresh starts (behaviours route)", "",
-           f"Command: `{command}`. Each prompt's z from {next(iter(results.values()))['episodes']} fresh starts, "
-           f"checked on steps 500-1000; {which}.", ""]
+           f"Each prompt's z rolled out from fresh starts and checked on steps 500-1000; this run read {which}.", ""]
     for domain, res in results.items():
+        # a domain kept from an earlier run keeps the command that made it
         out += [f"## {domain}: {res['rate']:.0%} of {len(res['rows'])} prompts x {res['episodes']} episodes "
                 f"(seed {res['seed']}, {res['starts']} starts, {res['rollout_sets']} rollout sets)", "",
+                f"Command: `{res.get('command', command)}`.", "",
                 "| kind of prompt | prompts | passed | rate |", "|---|---|---|---|"]
         ranked = sorted(res["kinds"].items(), key=lambda kv: (-kv[1]["prompts"], kv[0]))
         out += [f"| {k} | {v['prompts']} | {v['passed']}/{v['prompts'] * res['episodes']} | {v['rate']:.0%} |"
@@ -95,11 +96,12 @@ def main() -> None:
     if args.episodes < 1:
         raise SystemExit("--episodes must be at least 1")
     torch.set_num_threads(1)
-    fresh = {d: evaluate(d, [x for x in prompts() if x.domain == d and (not args.splits or x.split in args.splits)],
-                         args.seed, args.episodes, args.starts == "per-prompt") for d in args.domains}
+    command = "python benchmarks/language_kinds.py " + " ".join(sys.argv[1:])
+    fresh = {d: {**evaluate(d, [x for x in prompts() if x.domain == d and (not args.splits or x.split in args.splits)],
+                            args.seed, args.episodes, args.starts == "per-prompt"), "command": command}
+             for d in args.domains}
     path = Path(args.out) / f"{args.name}.json"
     results = with_kept_domains(path, "results", fresh, args.domains, DOMAINS)
-    command = "python benchmarks/language_kinds.py " + " ".join(sys.argv[1:])
     write_results(path.parent, args.name, {"results": results, "command": command},
                   markdown(results, command, args.splits))
 
