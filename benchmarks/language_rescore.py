@@ -16,15 +16,14 @@ import re
 from pathlib import Path
 
 from _results import write_results
-from language import RESULTS, prompts
+from language import RESULTS, Check, prompts
 
 from rlzero.language.features import Clip
 
 
-def rescore(path: Path) -> dict[str, dict]:
-    """Per domain and route: episodes, passes as recorded, passes under today's checks, and the prompts that
-    changed."""
-    checks = {(p.domain, p.text): p.check for p in prompts()}
+def rescore(path: Path, checks: dict[tuple[str, str], Check]) -> dict[str, dict]:
+    """Per domain and route: episodes, passes as recorded, passes under ``checks`` ((domain, prompt) -> today's
+    check), and the prompts that changed."""
     out: dict[str, dict] = {}
     for domain, table in json.loads(path.read_text())["results"].items():
         for row in table["rows"]:
@@ -61,7 +60,8 @@ def main() -> None:
     p.add_argument("--out", default=str(RESULTS))
     p.add_argument("--name", default="language_rescore")
     a = p.parse_args()
-    result = {str(f): rescore(f) for f in a.files}
+    checks = {(p.domain, p.text): p.check for p in prompts()}
+    result = {str(f): rescore(f, checks) for f in a.files}
     runs: dict[tuple[str, str], list[float]] = {}
     for f, cells in result.items():
         for key, c in cells.items():
